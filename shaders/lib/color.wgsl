@@ -1,0 +1,19 @@
+#define_import_path atelier::color
+
+// The MNPR framework's own luminance weights (quadCommon.fxh), not Rec.601/709.
+fn luma(c: vec3<f32>) -> f32 {
+    return dot(c, vec3<f32>(0.241, 0.691, 0.068));
+}
+
+fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let lo = x * 12.92;
+    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, x <= vec3<f32>(0.0031308));
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let lo = c / 12.92;
+    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
+    return select(hi, lo, c <= vec3<f32>(0.04045));
+}

@@ -1,0 +1,417 @@
+//! The `atelier` command line: `render`, `check`, `compare` and `ci` (more verbs arrive with
+//! the editor, bench and watch). Every failure prints what, where and why, and exits non-zero.
+
+use crate::compile::{self, Tier};
+use crate::graph::SocketRef;
+use crate::project::{LoadedGraph, Project};
+use crate::render::{RenderRequest, Renderer};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "atelier",
+    version,
+    about = "Node-based stylization graphs (watercolor, oil, charcoal) rendered with wgpu"
+)]
+pub struct Cli {
+    /// Project folder (holding nodes/ and shaders/); default: found above the graph file.
+    #[arg(long, global = true)]
+    pub project: Option<PathBuf>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a graph to an image (PNG: 8-bit sRGB, EXR: 32-bit float, by extension).
+    Render {
+        graph: PathBuf,
+        /// glTF scene to render instead of the graph's own.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Output size, WxH.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Quality tier: draft, preview, final or reference.
+        #[arg(long, default_value = "final")]
+        quality: Tier,
+        /// Render this socket instead of the graph's output (NODE.SOCKET).
+        #[arg(long, value_parser = SocketRef::parse)]
+        target: Option<SocketRef>,
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
+    /// Load, type-check and compile graphs and validate every shader, without rendering.
+    Check {
+        #[arg(required = true)]
+        graphs: Vec<PathBuf>,
+        /// Print the pass list, culled nodes and memory figures.
+        #[arg(long)]
+        plan: bool,
+        /// Print the plan of each graph as one JSON object per line.
+        #[arg(long)]
+        json: bool,
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        #[arg(long, default_value = "final")]
+        quality: Tier,
+    },
+    /// Compare a test image with a reference: FLIP mean and 99th percentile, PSNR. Exit 0
+    /// within the thresholds, 1 over them, 2 on bad input.
+    Compare {
+        reference: PathBuf,
+        test: PathBuf,
+        #[arg(long, default_value_t = crate::ci::DEFAULT_MAX_MEAN_FLIP)]
+        max_mean_flip: f32,
+        #[arg(long, default_value_t = crate::ci::DEFAULT_MAX_P99_FLIP)]
+        max_p99_flip: f32,
+        /// Write the FLIP error heat map here (PNG).
+        #[arg(long)]
+        diff: Option<PathBuf>,
+    },
+    /// Render every case of a manifest and compare it with its reference image.
+    Ci {
+        manifest: PathBuf,
+        /// Approve the new look: rewrite the references of failing or missing cases.
+        #[arg(long)]
+        update: bool,
+        /// Write summary.md, junit.xml and the images of failing cases here.
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+}
+
+/// A failure with the exit status it maps to.
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Failure { code: 1, message }
+    }
+}
+
+fn bad_input(message: String) -> Failure {
+    Failure { code: 2, message }
+}
+
+fn compare_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
+    let Command::Compare {
+        reference,
+        test,
+        max_mean_flip,
+        max_p99_flip,
+        diff,
+    } = cmd
+    else {
+        return Err("internal: not a compare command".to_string().into());
+    };
+    if !(max_mean_flip.is_finite() && max_p99_flip.is_finite()) {
+        return Err(bad_input("thresholds must be finite numbers".to_string()));
+    }
+    if let Some(d) = diff {
+        crate::image_io::check_output_path(d).map_err(|e| bad_input(e.to_string()))?;
+    }
+    let (r, rw, rh) = crate::compare::read_rgb8(reference).map_err(|e| bad_input(e.to_string()))?;
+    let (t, tw, th) = crate::compare::read_rgb8(test).map_err(|e| bad_input(e.to_string()))?;
+    let c = crate::compare::compare_rgb8(&r, &t, (rw, rh), (tw, th)).map_err(|e| {
+        bad_input(format!(
+            "{} vs {}: {e}",
+            reference.display(),
+            test.display()
+        ))
+    })?;
+    if let Some(d) = diff {
+        crate::compare::write_rgb_png(d, &crate::compare::heatmap(&c), c.width, c.height)
+            .map_err(bad_input)?;
+    }
+    let within = c.mean_flip <= *max_mean_flip && c.p99_flip <= *max_p99_flip;
+    println!(
+        "mean FLIP {:.4} (max {max_mean_flip}), p99 FLIP {:.4} (max {max_p99_flip}), PSNR {:.2} dB: {}",
+        c.mean_flip,
+        c.p99_flip,
+        c.psnr,
+        if within {
+            "within thresholds"
+        } else {
+            "OVER THRESHOLD"
+        }
+    );
+    Ok(if within {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn ci_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
+    let Command::Ci {
+        manifest,
+        update,
+        report,
+    } = cmd
+    else {
+        return Err("internal: not a ci command".to_string().into());
+    };
+    use std::io::IsTerminal;
+    let interactive = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
+    let options = crate::ci::RunOptions {
+        update: *update,
+        progress_bar: interactive,
+        verbose: true,
+    };
+    // A malformed manifest is bad input (exit 2), found before the GPU opens.
+    crate::ci::load_manifest(manifest).map_err(bad_input)?;
+    let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;
+    let results = crate::ci::run(manifest, &mut renderer, &options).map_err(bad_input)?;
+    if let Some(dir) = report {
+        crate::ci::write_report(dir, manifest, &results)?;
+    }
+    let failed: Vec<&crate::ci::CaseResult> = results.iter().filter(|r| !r.passed()).collect();
+    if interactive {
+        for r in &results {
+            eprintln!("{}", r.line());
+        }
+    }
+    eprintln!(
+        "{} case(s): {} passed, {} failed on {}{}",
+        results.len(),
+        results.len() - failed.len(),
+        failed.len(),
+        renderer.ctx.adapter_name(),
+        report
+            .as_ref()
+            .map(|d| format!("; report in {}", d.display()))
+            .unwrap_or_default()
+    );
+    Ok(if failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// Parses `WxH`.
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{text}` is not a size; use WxH, e.g. 1280x720"))?;
+    let parse = |s: &str| {
+        s.trim().parse::<u32>().map_err(|_| {
+            format!("`{text}` is not a size; use WxH with whole numbers, e.g. 1280x720")
+        })
+    };
+    let (w, h) = (parse(w)?, parse(h)?);
+    if w == 0 || h == 0 || w > compile::MAX_SIZE || h > compile::MAX_SIZE {
+        return Err(format!(
+            "size {w}x{h}: each side must be 1..={}",
+            compile::MAX_SIZE
+        ));
+    }
+    Ok((w, h))
+}
+
+fn open_project(explicit: &Option<PathBuf>, graph: &Path) -> Result<Project, String> {
+    match explicit {
+        Some(p) => Project::open(p),
+        None => Project::discover(graph),
+    }
+}
+
+fn registry_notes(project: &Project) -> String {
+    if project.registry.errors.is_empty() {
+        return String::new();
+    }
+    let mut s = format!(
+        "\nnote: {} node kind problem(s) in the project:",
+        project.registry.errors.len()
+    );
+    for e in &project.registry.errors {
+        s.push_str(&format!("\n  {e}"));
+    }
+    s
+}
+
+fn load(project: &Project, path: &Path) -> Result<LoadedGraph, String> {
+    if !path.exists() {
+        return Err(format!("{}: graph file does not exist", path.display()));
+    }
+    project.load_graph(path).map_err(|e| e.to_string())
+}
+
+fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
+    let Command::Render {
+        graph,
+        scene,
+        size,
+        quality,
+        target,
+        output,
+    } = cmd
+    else {
+        return Err("internal: not a render command".to_string());
+    };
+    crate::image_io::check_output_path(output).map_err(|e| e.to_string())?;
+    let project = open_project(cli_project, graph)?;
+    let loaded = load(&project, graph)?;
+    if let Some(s) = scene {
+        if !s.is_file() {
+            return Err(format!("{}: scene file does not exist", s.display()));
+        }
+    }
+    let request = RenderRequest {
+        width: size.0,
+        height: size.1,
+        tier: *quality,
+        target: target.clone(),
+        scene: scene.clone(),
+        ..Default::default()
+    };
+    let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;
+    // Compile before anything is written so that graph errors leave no output behind.
+    renderer
+        .compile(&project, &loaded, &request)
+        .map_err(|e| format!("{e}{}", registry_notes(&project)))?;
+    let rendered = renderer
+        .render(&project, &loaded, &request)
+        .map_err(|e| format!("{e}{}", registry_notes(&project)))?;
+    crate::image_io::write_image(output, &rendered.image, rendered.socket_type)
+        .map_err(|e| e.to_string())?;
+    eprintln!(
+        "rendered {} ({}) at {}x{} [{}] on {} in {:.1} ms: {} pass(es), {} culled → {}",
+        loaded.path.display(),
+        rendered
+            .plan
+            .outputs
+            .first()
+            .map(|o| o.socket.clone())
+            .unwrap_or_default(),
+        size.0,
+        size.1,
+        quality,
+        renderer.ctx.adapter_name(),
+        rendered.stats.total_ms,
+        rendered.plan.passes.len(),
+        rendered.plan.culled.len(),
+        output.display()
+    );
+    Ok(())
+}
+
+fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
+    let Command::Check {
+        graphs,
+        plan,
+        json,
+        size,
+        quality,
+    } = cmd
+    else {
+        return Err("internal: not a check command".to_string());
+    };
+    let mut failures = Vec::new();
+    let mut checked_registries: Vec<PathBuf> = Vec::new();
+    for path in graphs {
+        let project = match open_project(cli_project, path) {
+            Ok(p) => p,
+            Err(e) => {
+                failures.push(e);
+                continue;
+            }
+        };
+        // Every shader of the project is validated once, whether a graph uses it or not.
+        if !checked_registries.contains(&project.root) {
+            checked_registries.push(project.root.clone());
+            for e in &project.registry.errors {
+                failures.push(e.to_string());
+            }
+        }
+        let loaded = match load(&project, path) {
+            Ok(g) => g,
+            Err(e) => {
+                failures.push(e);
+                continue;
+            }
+        };
+        let request = compile::Request {
+            tier: *quality,
+            width: size.0,
+            height: size.1,
+            ..Default::default()
+        };
+        match compile::compile(&loaded.graph, &project.registry, &request) {
+            Ok(p) => {
+                if *json {
+                    let mut value = serde_json::to_value(&p).map_err(|e| e.to_string())?;
+                    if let Some(obj) = value.as_object_mut() {
+                        obj.insert(
+                            "graph".to_string(),
+                            serde_json::json!(path.display().to_string()),
+                        );
+                    }
+                    println!("{value}");
+                } else if *plan {
+                    println!("{}:", path.display());
+                    print!("{}", p.describe());
+                } else {
+                    println!(
+                        "ok: {} ({} pass(es), {} culled, {} bytes of targets)",
+                        path.display(),
+                        p.passes.len(),
+                        p.culled.len(),
+                        p.memory_bytes
+                    );
+                }
+            }
+            Err(errors) => failures.push(format!("{}: {errors}", path.display())),
+        }
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failures.join("\n"))
+    }
+}
+
+/// Runs the CLI; the binary's `main` is only this call.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result: Result<ExitCode, Failure> = match &cli.command {
+        c @ Command::Render { .. } => render(&cli.project, c)
+            .map(|()| ExitCode::SUCCESS)
+            .map_err(Failure::from),
+        c @ Command::Check { .. } => check(&cli.project, c)
+            .map(|()| ExitCode::SUCCESS)
+            .map_err(Failure::from),
+        c @ Command::Compare { .. } => compare_cmd(c),
+        c @ Command::Ci { .. } => ci_cmd(c),
+    };
+    match result {
+        Ok(code) => code,
+        Err(Failure { code, message }) => {
+            for line in message.lines() {
+                // Continuation lines (the offending source line of a shader) stay indented.
+                if line.starts_with(' ') {
+                    eprintln!("{line}");
+                } else {
+                    eprintln!("error: {line}");
+                }
+            }
+            ExitCode::from(code)
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! Compile errors: each names the node, socket or parameter and says why.
+
+use crate::registry::SocketType;
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CompileError {
+    #[error("node `{node}`: unknown node kind `{kind}`")]
+    UnknownKind { node: String, kind: String },
+    #[error("node `{node}`: kind `{kind}` has no parameter `{param}`")]
+    UnknownParam {
+        node: String,
+        kind: String,
+        param: String,
+    },
+    #[error("node `{node}`: parameter `{param}`: {why}")]
+    BadParam {
+        node: String,
+        param: String,
+        why: String,
+    },
+    #[error("exposed parameter `{name}` {why}")]
+    Exposed { name: String, why: String },
+    #[error("link {link}: node `{node}` does not exist")]
+    MissingNode { link: String, node: String },
+    #[error("`{socket}`: kind `{kind}` has no {direction} socket `{}`; it has [{}]", socket.rsplit('.').next().unwrap_or(""), available.join(", "))]
+    UnknownSocket {
+        socket: String,
+        kind: String,
+        direction: &'static str,
+        available: Vec<String>,
+    },
+    #[error(
+        "type mismatch: `{from}` is {from_type:?} but `{to}` takes {to_type:?}; connect sockets of the same type"
+    )]
+    TypeMismatch {
+        from: String,
+        from_type: SocketType,
+        to: String,
+        to_type: SocketType,
+    },
+    #[error(
+        "input `{input}` is linked twice (from `{first}` and `{second}`); an input takes one link"
+    )]
+    InputTwice {
+        input: String,
+        first: String,
+        second: String,
+    },
+    #[error("cycle in the graph: {}", nodes.join(" → "))]
+    Cycle { nodes: Vec<String> },
+    #[error("node `{node}`: required input `{input}` of kind `{kind}` is not connected")]
+    MissingInput {
+        node: String,
+        input: String,
+        kind: String,
+    },
+    #[error(
+        "node `{node}` is {reason} but output `{output}` has no input of its type to pass through"
+    )]
+    NoBypass {
+        node: String,
+        output: String,
+        reason: String,
+    },
+    #[error("the graph has no `output` node; add one or request a target (node.socket)")]
+    NoOutput,
+    #[error("target `{target}`: {why}")]
+    UnknownTarget { target: String, why: String },
+    #[error(
+        "size {width}x{height} is not renderable: each side must be 1..={}",
+        super::MAX_SIZE
+    )]
+    Size { width: u32, height: u32 },
+}
+
+/// All errors found in one compile, in graph order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompileErrors(pub Vec<CompileError>);
+
+impl std::fmt::Display for CompileErrors {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (i, e) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for CompileErrors {}

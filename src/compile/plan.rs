@@ -1,0 +1,241 @@
+//! The compiled plan: plain data, printable, comparable in tests.
+
+use super::Tier;
+use crate::graph::ParamValue;
+use crate::registry::{SocketType, TargetFormat};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One logical target version. Every output of every pass is a new version, so a node that
+/// "rewrites" a target (MNPR's in-place passes) reads the old version and writes a new one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Resource {
+    /// `node.socket`, or `node.name#internal` / `node.pass#zbuffer`.
+    pub name: String,
+    pub socket_type: SocketType,
+    pub format: TargetFormat,
+    pub width: u32,
+    pub height: u32,
+    /// Pooled texture it lives in.
+    pub slot: usize,
+    pub first_pass: usize,
+    /// Last pass that reads it; `passes.len()` for requested outputs (they outlive the frame).
+    pub last_pass: usize,
+}
+
+impl Resource {
+    pub fn bytes(&self) -> u64 {
+        u64::from(self.width) * u64::from(self.height) * self.format.bytes_per_pixel()
+    }
+}
+
+/// A pooled texture shared by resources with disjoint lifetimes and equal descriptions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Slot {
+    pub format: TargetFormat,
+    pub width: u32,
+    pub height: u32,
+    pub bytes: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum PassOp {
+    /// A full-screen pass of a WGSL kind.
+    Shader { pass_index: usize, entry: String },
+    /// A geometry pass of the scene kind (`entry` picks surface or control outputs).
+    Scene { entry: String, zbuffer: usize },
+    /// Upload of an image file (the `path` parameter).
+    Image,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PassRead {
+    /// Texture binding name (input socket or internal target).
+    pub name: String,
+    /// `None`: an optional input left unconnected (bound to zeros).
+    pub resource: Option<usize>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PassWrite {
+    /// Fragment output location.
+    pub location: u32,
+    pub name: String,
+    pub resource: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanPass {
+    pub node: String,
+    pub kind: String,
+    pub pass: String,
+    pub op: PassOp,
+    pub reads: Vec<PassRead>,
+    /// Only the outputs something needs; the others are left out of the pipeline.
+    pub writes: Vec<PassWrite>,
+    #[serde(skip)]
+    pub uniform: Vec<u8>,
+    #[serde(skip)]
+    pub params: BTreeMap<String, ParamValue>,
+}
+
+impl PlanPass {
+    pub fn label(&self) -> String {
+        if self.pass == "main" {
+            self.node.clone()
+        } else {
+            format!("{}/{}", self.node, self.pass)
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanOutput {
+    /// As requested (`out.color`, or a `--target`).
+    pub socket: String,
+    /// The active output producing it after pass-through.
+    pub source: String,
+    pub resource: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Elided {
+    pub node: String,
+    /// `muted`, or `identity: <condition>`.
+    pub reason: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Plan {
+    pub tier: Tier,
+    pub width: u32,
+    pub height: u32,
+    pub passes: Vec<PlanPass>,
+    pub resources: Vec<Resource>,
+    pub slots: Vec<Slot>,
+    pub outputs: Vec<PlanOutput>,
+    /// Nodes the requested outputs do not need.
+    pub culled: Vec<String>,
+    /// Nodes passed through without a pass.
+    pub elided: Vec<Elided>,
+    /// Bytes of pooled textures.
+    pub memory_bytes: u64,
+    /// Bytes if every resource had its own texture.
+    pub memory_bytes_without_reuse: u64,
+}
+
+impl Plan {
+    /// Linear scan over passes: a resource takes a free slot of its description when one is
+    /// free, else a new one; it frees its slot after its last read. Outputs of a pass are
+    /// placed before that pass's inputs are freed, so a pass never writes what it reads.
+    pub(super) fn assign_slots(&mut self) {
+        let mut free: BTreeMap<(TargetFormat, u32, u32), Vec<usize>> = BTreeMap::new();
+        let mut by_first: Vec<Vec<usize>> = vec![Vec::new(); self.passes.len() + 1];
+        let mut by_last: Vec<Vec<usize>> = vec![Vec::new(); self.passes.len() + 1];
+        for (r, res) in self.resources.iter().enumerate() {
+            by_first[res.first_pass].push(r);
+            by_last[res.last_pass.min(self.passes.len())].push(r);
+        }
+        for p in 0..=self.passes.len() {
+            for &r in &by_first[p] {
+                let res = &self.resources[r];
+                let key = (res.format, res.width, res.height);
+                let slot = match free.get_mut(&key).and_then(|v| v.pop()) {
+                    Some(s) => s,
+                    None => {
+                        self.slots.push(Slot {
+                            format: res.format,
+                            width: res.width,
+                            height: res.height,
+                            bytes: res.bytes(),
+                        });
+                        self.slots.len() - 1
+                    }
+                };
+                self.resources[r].slot = slot;
+            }
+            if p == self.passes.len() {
+                break;
+            }
+            for &r in &by_last[p] {
+                let res = &self.resources[r];
+                free.entry((res.format, res.width, res.height))
+                    .or_default()
+                    .push(res.slot);
+            }
+        }
+        self.memory_bytes = self.slots.iter().map(|s| s.bytes).sum();
+        self.memory_bytes_without_reuse = self.resources.iter().map(Resource::bytes).sum();
+    }
+
+    /// Human-readable pass list, culled nodes and memory figures (`atelier check --plan`).
+    pub fn describe(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "plan: {} pass(es) at {}x{} ({} tier)",
+            self.passes.len(),
+            self.width,
+            self.height,
+            self.tier
+        );
+        for (i, p) in self.passes.iter().enumerate() {
+            let reads: Vec<String> = p
+                .reads
+                .iter()
+                .map(|r| match r.resource {
+                    Some(id) => format!("{}={}", r.name, self.resources[id].name),
+                    None => format!("{}=zero", r.name),
+                })
+                .collect();
+            let writes: Vec<String> = p
+                .writes
+                .iter()
+                .map(|w| {
+                    format!(
+                        "{}→slot{}",
+                        self.resources[w.resource].name, self.resources[w.resource].slot
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {i:3} {:<24} [{}] reads {{{}}} writes {{{}}}",
+                p.label(),
+                p.kind,
+                reads.join(", "),
+                writes.join(", ")
+            );
+        }
+        for o in &self.outputs {
+            let _ = writeln!(s, "output: {} ← {}", o.socket, o.source);
+        }
+        let _ = writeln!(
+            s,
+            "culled: {}",
+            if self.culled.is_empty() {
+                "none".to_string()
+            } else {
+                self.culled.join(", ")
+            }
+        );
+        if !self.elided.is_empty() {
+            let e: Vec<String> = self
+                .elided
+                .iter()
+                .map(|e| format!("{} ({})", e.node, e.reason))
+                .collect();
+            let _ = writeln!(s, "passed through: {}", e.join(", "));
+        }
+        let _ = writeln!(
+            s,
+            "targets: {} resource(s) in {} pooled texture(s); memory {} bytes (without reuse {} bytes)",
+            self.resources.len(),
+            self.slots.len(),
+            self.memory_bytes,
+            self.memory_bytes_without_reuse
+        );
+        s
+    }
+}

@@ -1,0 +1,14 @@
+//! The runtime: headless wgpu context, texture pool, pipeline cache, the executor of a
+//! [`crate::compile::Plan`], readback and per-pass timing.
+
+mod context;
+mod executor;
+mod pipelines;
+mod pool;
+mod readback;
+
+pub use context::{Context, GpuError, texture_format};
+pub use executor::{Executor, FrameInputs, FrameStats, PassTiming, Timing};
+pub use pipelines::{CachedPipeline, FrameUniform, PipelineCache, PipelineKey, scoped};
+pub use pool::{PooledTexture, TexturePool};
+pub use readback::{TargetImage, read_texture};

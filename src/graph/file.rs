@@ -1,0 +1,168 @@
+//! RON load/save of [`Graph`] with format versioning and atomic writes.
+
+use super::Graph;
+use std::path::{Path, PathBuf};
+
+/// The graph file format this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+#[derive(Debug, thiserror::Error)]
+pub enum GraphFileError {
+    #[error("{path}: cannot read graph file: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}:{line}:{col}: malformed graph file: {message}")]
+    Parse {
+        path: String,
+        line: usize,
+        col: usize,
+        message: String,
+    },
+    #[error(
+        "{path}: graph format {found} is newer than this Atelier supports (format {FORMAT_VERSION}); update Atelier to open it"
+    )]
+    TooNew { path: String, found: u32 },
+    #[error("{path}: graph format {found} cannot be migrated: {why}")]
+    Migration {
+        path: String,
+        found: u32,
+        why: String,
+    },
+    #[error("{path}: cannot save graph: {source}")]
+    Write {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("cannot serialize graph: {0}")]
+    Serialize(String),
+}
+
+/// Only the version, read before the rest so that a newer file is refused with a clear
+/// message instead of a field error.
+#[derive(serde::Deserialize)]
+#[serde(rename = "Graph")]
+struct FormatProbe {
+    format: u32,
+}
+
+/// One step per historical format: `MIGRATIONS[v]` turns a format-`v` document into format
+/// `v + 1`. Format 1 is the first published format, so no step exists yet; the loader already
+/// runs the chain so that adding format 2 is a matter of appending a function.
+type Migration = fn(ron::Value) -> Result<ron::Value, String>;
+const MIGRATIONS: &[(u32, Migration)] = &[];
+
+fn spanned(path: &str, e: &ron::error::SpannedError) -> GraphFileError {
+    GraphFileError::Parse {
+        path: path.to_string(),
+        line: e.span.start.line,
+        col: e.span.start.col,
+        message: e.code.to_string(),
+    }
+}
+
+/// Parses a graph from RON text; `path` is used in messages only.
+pub fn from_ron_str(text: &str, path: &str) -> Result<Graph, GraphFileError> {
+    let probe: FormatProbe = ron::from_str(text).map_err(|e| spanned(path, &e))?;
+    if probe.format > FORMAT_VERSION {
+        return Err(GraphFileError::TooNew {
+            path: path.to_string(),
+            found: probe.format,
+        });
+    }
+    if probe.format < FORMAT_VERSION {
+        let mut value: ron::Value = ron::from_str(text).map_err(|e| spanned(path, &e))?;
+        for v in probe.format..FORMAT_VERSION {
+            let step = MIGRATIONS
+                .iter()
+                .find(|(from, _)| *from == v)
+                .ok_or_else(|| GraphFileError::Migration {
+                    path: path.to_string(),
+                    found: probe.format,
+                    why: format!("no known graph format {v} (the first format is 1)"),
+                })?;
+            value = (step.1)(value).map_err(|why| GraphFileError::Migration {
+                path: path.to_string(),
+                found: probe.format,
+                why,
+            })?;
+        }
+        let mut graph: Graph = value.into_rust().map_err(|e| GraphFileError::Migration {
+            path: path.to_string(),
+            found: probe.format,
+            why: e.to_string(),
+        })?;
+        graph.format = FORMAT_VERSION;
+        return Ok(graph);
+    }
+    let mut graph: Graph = ron::from_str(text).map_err(|e| spanned(path, &e))?;
+    graph.links.sort();
+    graph.links.dedup();
+    Ok(graph)
+}
+
+/// The canonical text of a graph: sorted maps, sorted links, stable indentation.
+pub fn to_ron_string(graph: &Graph) -> Result<String, GraphFileError> {
+    let mut sorted = graph.clone();
+    sorted.links.sort();
+    sorted.links.dedup();
+    // One line per node, link and exposed parameter (depth limit 2), no inner struct names:
+    // short diffs, and the layout DESIGN.md shows. Only the outer `Graph` name is written.
+    let config = ron::ser::PrettyConfig::new()
+        .indentor("    ".to_string())
+        .struct_names(false)
+        .depth_limit(2)
+        .separate_tuple_members(false)
+        .enumerate_arrays(false)
+        .compact_arrays(false);
+    let body = ron::ser::to_string_pretty(&sorted, config)
+        .map_err(|e| GraphFileError::Serialize(e.to_string()))?;
+    Ok(format!("Graph{body}\n"))
+}
+
+pub fn load(path: impl AsRef<Path>) -> Result<Graph, GraphFileError> {
+    let path = path.as_ref();
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| GraphFileError::Read {
+        path: shown.clone(),
+        source,
+    })?;
+    from_ron_str(&text, &shown)
+}
+
+/// Saves atomically: the text goes to a temporary file beside the target, is flushed to disk
+/// and then renamed over it, so a failure never leaves a truncated graph behind.
+pub fn save(graph: &Graph, path: impl AsRef<Path>) -> Result<(), GraphFileError> {
+    let path = path.as_ref();
+    let text = to_ron_string(graph)?;
+    write_atomically(path, text.as_bytes()).map_err(|source| GraphFileError::Write {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Writes `bytes` to `path` through a sibling temporary file and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let tmp = sibling_temp(path);
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// A temporary path in the same folder (rename is only atomic within one file system).
+pub fn sibling_temp(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".to_string());
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}

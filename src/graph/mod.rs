@@ -1,0 +1,193 @@
+//! The graph document: nodes with stable string ids, links between `node.socket` endpoints,
+//! parameter values, exposed (style) parameters and editor positions.
+//!
+//! Files are RON with a `format` version. Maps are `BTreeMap`s so saved files are sorted and diff
+//! cleanly; saving is atomic (write beside, then rename).
+
+mod file;
+
+pub use file::{
+    FORMAT_VERSION, GraphFileError, from_ron_str, load, save, sibling_temp as file_sibling_temp,
+    to_ron_string, write_atomically,
+};
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// A parameter value as written in a graph or a descriptor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParamValue {
+    Bool(bool),
+    Number(f64),
+    Vector(Vec<f64>),
+    Text(String),
+}
+
+impl ParamValue {
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            ParamValue::Number(v) => Some(*v),
+            ParamValue::Bool(b) => Some(if *b { 1.0 } else { 0.0 }),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamValue::Bool(b) => write!(f, "{b}"),
+            ParamValue::Number(v) => write!(f, "{v}"),
+            ParamValue::Vector(v) => {
+                let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+                write!(f, "({})", parts.join(", "))
+            }
+            ParamValue::Text(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// One node of the graph. Its id is the key in [`Graph::nodes`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Node {
+    pub kind: String,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub params: BTreeMap<String, ParamValue>,
+    #[serde(default)]
+    pub pos: (f32, f32),
+    /// A muted node passes its inputs through and runs no pass.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub muted: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+impl Node {
+    pub fn new(kind: impl Into<String>) -> Self {
+        Node {
+            kind: kind.into(),
+            params: BTreeMap::new(),
+            pos: (0.0, 0.0),
+            muted: false,
+        }
+    }
+}
+
+/// A graph-level control bound to one node parameter (thesis 6.1.1, style parameters).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exposed {
+    pub node: String,
+    pub param: String,
+    pub default: ParamValue,
+    /// Slider range of the control (the editor and presets need one).
+    pub range: (f64, f64),
+}
+
+/// `node.socket`, the endpoint of a link.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct SocketRef {
+    pub node: String,
+    pub socket: String,
+}
+
+impl SocketRef {
+    pub fn new(node: impl Into<String>, socket: impl Into<String>) -> Self {
+        SocketRef {
+            node: node.into(),
+            socket: socket.into(),
+        }
+    }
+
+    /// Parses `node.socket`; the node id is everything before the last dot.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text.rsplit_once('.') {
+            Some((node, socket)) if !node.is_empty() && !socket.is_empty() => {
+                Ok(SocketRef::new(node, socket))
+            }
+            _ => Err(format!(
+                "`{text}` is not a socket reference; expected `node.socket`"
+            )),
+        }
+    }
+}
+
+impl fmt::Display for SocketRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}", self.node, self.socket)
+    }
+}
+
+impl Serialize for SocketRef {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for SocketRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        SocketRef::parse(&text).map_err(serde::de::Error::custom)
+    }
+}
+
+/// A link from an output socket to an input socket.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct Link(pub SocketRef, pub SocketRef);
+
+impl Link {
+    pub fn from(&self) -> &SocketRef {
+        &self.0
+    }
+    pub fn to(&self) -> &SocketRef {
+        &self.1
+    }
+}
+
+/// The document. What the editor edits, what files hold, what the compiler reads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Graph", deny_unknown_fields)]
+pub struct Graph {
+    pub format: u32,
+    #[serde(default)]
+    pub name: String,
+    /// Default scene, relative to the graph file's folder; empty when the graph has none.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub scene: String,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub exposed: BTreeMap<String, Exposed>,
+    pub nodes: BTreeMap<String, Node>,
+    #[serde(default)]
+    pub links: Vec<Link>,
+}
+
+impl Graph {
+    pub fn new(name: impl Into<String>) -> Self {
+        Graph {
+            format: FORMAT_VERSION,
+            name: name.into(),
+            scene: String::new(),
+            exposed: BTreeMap::new(),
+            nodes: BTreeMap::new(),
+            links: Vec::new(),
+        }
+    }
+
+    /// Adds a link, keeping the list sorted so saved files stay stable.
+    pub fn connect(&mut self, from: SocketRef, to: SocketRef) {
+        let link = Link(from, to);
+        if let Err(at) = self.links.binary_search(&link) {
+            self.links.insert(at, link);
+        }
+    }
+
+    /// The link that feeds an input socket, if any.
+    pub fn link_into(&self, to: &SocketRef) -> impl Iterator<Item = &Link> {
+        self.links.iter().filter(move |l| l.to() == to)
+    }
+}

@@ -1,0 +1,173 @@
+//! Image files: writing rendered targets (PNG 8-bit sRGB, EXR 32-bit float) atomically, and
+//! reading images for the `image` node.
+
+use crate::gpu::TargetImage;
+use crate::registry::SocketType;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {what}")]
+pub struct ImageError {
+    pub path: String,
+    pub what: String,
+}
+
+fn err(path: &Path, what: impl Into<String>) -> ImageError {
+    ImageError {
+        path: path.display().to_string(),
+        what: what.into(),
+    }
+}
+
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = if c.is_finite() {
+        c.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// 8-bit RGBA of a target: colour is encoded to sRGB; data (depth, controls, masks, vectors)
+/// is written as is, clamped to [0, 1], and opaque, since its fourth channel is not coverage
+/// (EXR keeps every channel unchanged).
+pub fn to_rgba8(image: &TargetImage, ty: SocketType) -> Vec<u8> {
+    image
+        .data
+        .chunks_exact(4)
+        .flat_map(|p| {
+            let enc = |v: f32, i: usize| -> u8 {
+                let v = if ty != SocketType::Color && i == 3 {
+                    1.0
+                } else if ty == SocketType::Color && i < 3 {
+                    linear_to_srgb(v)
+                } else if v.is_finite() {
+                    v.clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (v * 255.0 + 0.5) as u8
+            };
+            [enc(p[0], 0), enc(p[1], 1), enc(p[2], 2), enc(p[3], 3)]
+        })
+        .collect()
+}
+
+/// Checks that an output path has a supported extension and an existing folder, so that a
+/// render can fail before any GPU work.
+pub fn check_output_path(path: &Path) -> Result<image::ImageFormat, ImageError> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let format = match ext.as_str() {
+        "png" => image::ImageFormat::Png,
+        "exr" => image::ImageFormat::OpenExr,
+        _ => {
+            return Err(err(
+                path,
+                "unsupported output format; use .png (8-bit sRGB) or .exr (32-bit float)",
+            ));
+        }
+    };
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            return Err(err(
+                path,
+                format!("folder {} does not exist", parent.display()),
+            ));
+        }
+    }
+    Ok(format)
+}
+
+/// Writes PNG or EXR by extension, through a temporary file and a rename, so a failed write
+/// never leaves a partial image behind.
+pub fn write_image(
+    path: impl AsRef<Path>,
+    image: &TargetImage,
+    ty: SocketType,
+) -> Result<(), ImageError> {
+    let path = path.as_ref();
+    let format = check_output_path(path)?;
+    let tmp = crate::graph::file_sibling_temp(path);
+    let result = match format {
+        image::ImageFormat::Png => {
+            let buf = image::RgbaImage::from_raw(image.width, image.height, to_rgba8(image, ty))
+                .ok_or_else(|| err(path, "image buffer has the wrong size"))?;
+            buf.save_with_format(&tmp, format)
+        }
+        _ => {
+            let buf = image::Rgba32FImage::from_raw(image.width, image.height, image.data.clone())
+                .ok_or_else(|| err(path, "image buffer has the wrong size"))?;
+            buf.save_with_format(&tmp, format)
+        }
+    };
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(path, format!("cannot write image: {e}")));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(path, format!("cannot write image: {e}"))
+    })
+}
+
+/// Largest image side the `image` node accepts.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// Reads an image as linear RGBA f32 (8/16-bit files are taken as sRGB, EXR/HDR as linear)
+/// and resizes it to `width`×`height`.
+pub fn read_linear(path: &Path, width: u32, height: u32) -> Result<TargetImage, ImageError> {
+    let reader = image::ImageReader::open(path)
+        .map_err(|e| err(path, format!("cannot open image: {e}")))?
+        .with_guessed_format()
+        .map_err(|e| err(path, format!("cannot read image: {e}")))?;
+    let (w, h) = reader
+        .into_dimensions()
+        .map_err(|e| err(path, format!("not a readable image: {e}")))?;
+    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+        return Err(err(
+            path,
+            format!("image is {w}x{h} px; images must be 1..={MAX_IMAGE_SIDE} px per side"),
+        ));
+    }
+    let img = image::ImageReader::open(path)
+        .map_err(|e| err(path, format!("cannot open image: {e}")))?
+        .with_guessed_format()
+        .map_err(|e| err(path, format!("cannot read image: {e}")))?
+        .decode()
+        .map_err(|e| err(path, format!("cannot decode image: {e}")))?;
+    let linear_source = matches!(
+        img,
+        image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
+    );
+    let mut rgba = img.to_rgba32f();
+    if !linear_source {
+        for p in rgba.pixels_mut() {
+            for c in 0..3 {
+                p.0[c] = srgb_to_linear(p.0[c]);
+            }
+        }
+    }
+    if rgba.width() != width || rgba.height() != height {
+        rgba = image::imageops::resize(&rgba, width, height, image::imageops::FilterType::Triangle);
+    }
+    Ok(TargetImage {
+        width,
+        height,
+        data: rgba.into_raw(),
+    })
+}

@@ -1,0 +1,81 @@
+//! A project folder: `nodes/`, `shaders/`, `graphs/`, `assets/`, and the registry built from it.
+
+use crate::graph::{self, Graph, GraphFileError};
+use crate::registry::Registry;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug)]
+pub struct Project {
+    pub root: PathBuf,
+    pub registry: Registry,
+}
+
+/// A graph with the file it came from (its scene and images resolve against that folder).
+#[derive(Debug, Clone)]
+pub struct LoadedGraph {
+    pub graph: Graph,
+    pub path: PathBuf,
+}
+
+impl LoadedGraph {
+    pub fn folder(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+
+    /// The graph's default scene, if it names one.
+    pub fn scene_path(&self) -> Option<PathBuf> {
+        if self.graph.scene.is_empty() {
+            None
+        } else {
+            Some(self.folder().join(&self.graph.scene))
+        }
+    }
+}
+
+impl Project {
+    /// Opens the project at `root` (the folder holding `nodes/` and `shaders/`).
+    pub fn open(root: impl AsRef<Path>) -> Result<Project, String> {
+        let root = root.as_ref();
+        if !root.join("nodes").is_dir() || !root.join("shaders").is_dir() {
+            return Err(format!(
+                "{} is not an Atelier project: it needs `nodes/` and `shaders/` folders",
+                root.display()
+            ));
+        }
+        Ok(Project {
+            root: root.to_path_buf(),
+            registry: Registry::load(root),
+        })
+    }
+
+    /// The project a file belongs to: the nearest folder above it with `nodes/` and
+    /// `shaders/`, else the current directory.
+    pub fn discover(start: &Path) -> Result<Project, String> {
+        let abs = std::fs::canonicalize(start).unwrap_or_else(|_| start.to_path_buf());
+        let mut dir = if abs.is_dir() {
+            Some(abs.as_path())
+        } else {
+            abs.parent()
+        };
+        while let Some(d) = dir {
+            if d.join("nodes").is_dir() && d.join("shaders").is_dir() {
+                return Project::open(d);
+            }
+            dir = d.parent();
+        }
+        Project::open(std::env::current_dir().map_err(|e| e.to_string())?)
+    }
+
+    pub fn load_graph(&self, path: impl AsRef<Path>) -> Result<LoadedGraph, GraphFileError> {
+        let path = path.as_ref();
+        let path = if path.is_relative() && !path.exists() {
+            self.root.join(path)
+        } else {
+            path.to_path_buf()
+        };
+        Ok(LoadedGraph {
+            graph: graph::load(&path)?,
+            path,
+        })
+    }
+}

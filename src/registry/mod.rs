@@ -1,0 +1,369 @@
+//! Node kinds: descriptors from `nodes/**/*.ron`, WGSL from `shaders/**/*.wgsl` composed with
+//! naga_oil and reflected with naga. A kind loads only when its descriptor and its WGSL agree.
+
+mod descriptor;
+mod reflect;
+mod shader;
+mod socket;
+
+pub use descriptor::{
+    Builtin, Category, Descriptor, ParamDesc, ParamType, PassDesc, SocketDesc, TierOverride,
+};
+pub use reflect::{
+    BindingKind, ReflectedBinding, ReflectedPass, Reflection, SamplerKind, UniformField,
+    UniformLayout,
+};
+pub use shader::{ComposedShader, ShaderDiagnostic, ShaderLibrary, collect_files};
+pub use socket::{Precision, SocketType, TargetFormat};
+
+use crate::graph::ParamValue;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Why a kind (or the shader library) failed to load.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum RegistryError {
+    #[error("{file}: {message}")]
+    Descriptor { file: String, message: String },
+    #[error("{0}")]
+    Shader(ShaderDiagnostic),
+    #[error("{descriptor} and {shader} disagree: {message}")]
+    Mismatch {
+        descriptor: String,
+        shader: String,
+        message: String,
+    },
+}
+
+/// A loaded node kind.
+#[derive(Debug, Clone)]
+pub struct NodeKind {
+    pub desc: Descriptor,
+    /// Descriptor file, relative to the project.
+    pub file: PathBuf,
+    /// Composed WGSL for shader kinds (and for the scene kind, its rasterization shader).
+    pub shader: Option<Arc<KindShader>>,
+    /// `desc.identity`, parsed once.
+    pub identity: Option<crate::compile::Condition>,
+}
+
+#[derive(Debug)]
+pub struct KindShader {
+    pub file: PathBuf,
+    pub composed: ComposedShader,
+    pub reflection: Reflection,
+}
+
+#[derive(Debug, Default)]
+pub struct Registry {
+    pub kinds: BTreeMap<String, NodeKind>,
+    /// Kinds that failed, with why; the rest of the registry still works.
+    pub errors: Vec<RegistryError>,
+}
+
+fn shown(root: &Path, p: &Path) -> String {
+    p.strip_prefix(root).unwrap_or(p).display().to_string()
+}
+
+/// Resolves `rel` under `base`, refusing paths that leave it (`../../etc`).
+pub fn contained_path(base: &Path, rel: &str) -> Result<PathBuf, String> {
+    let rel_path = Path::new(rel);
+    if rel_path.is_absolute() {
+        return Err(format!(
+            "`{rel}` is absolute; use a path inside {}",
+            base.display()
+        ));
+    }
+    let mut depth = 0i32;
+    for c in rel_path.components() {
+        match c {
+            std::path::Component::ParentDir => depth -= 1,
+            std::path::Component::Normal(_) => depth += 1,
+            std::path::Component::CurDir => {}
+            _ => return Err(format!("`{rel}` is not a relative path")),
+        }
+        if depth < 0 {
+            return Err(format!("`{rel}` escapes {}", base.display()));
+        }
+    }
+    Ok(base.join(rel_path))
+}
+
+fn check_value(p: &ParamDesc, v: &ParamValue) -> Result<(), String> {
+    let ok = match (p.ty, v) {
+        (ParamType::Float | ParamType::Int | ParamType::Enum, ParamValue::Number(_)) => true,
+        (ParamType::Bool, ParamValue::Bool(_)) => true,
+        (ParamType::Color, ParamValue::Vector(c)) => c.len() == 3 || c.len() == 4,
+        (ParamType::Vec2, ParamValue::Vector(c)) => c.len() == 2,
+        (ParamType::Text, ParamValue::Text(_)) => true,
+        _ => false,
+    };
+    if !ok {
+        return Err(format!("value {v} does not fit a {:?} parameter", p.ty));
+    }
+    let numbers: Vec<f64> = match v {
+        ParamValue::Number(x) => vec![*x],
+        ParamValue::Vector(xs) => xs.clone(),
+        _ => vec![],
+    };
+    if numbers.iter().any(|x| !x.is_finite()) {
+        return Err(format!("value {v} is not a finite number"));
+    }
+    if p.ty == ParamType::Enum {
+        let i = numbers[0];
+        if i < 0.0 || i.fract() != 0.0 || i as usize >= p.options.len() {
+            return Err(format!(
+                "enum value {i} is not an index into options {:?}",
+                p.options
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Validates a parameter value against its descriptor (type, finiteness, enum index).
+pub fn validate_param(p: &ParamDesc, v: &ParamValue) -> Result<(), String> {
+    check_value(p, v)
+}
+
+fn check_descriptor(desc: &Descriptor) -> Vec<String> {
+    let mut errors = Vec::new();
+    if desc.outputs.len() + desc.internals.len() > 64 {
+        errors.push("a kind has at most 64 outputs and internal targets".to_string());
+    }
+    let mut names = std::collections::BTreeSet::new();
+    for s in desc
+        .inputs
+        .iter()
+        .chain(&desc.outputs)
+        .chain(&desc.internals)
+    {
+        let is_output_named_like_input =
+            desc.output(&s.name).is_some() && desc.input(&s.name).is_some();
+        if !names.insert(s.name.clone()) && !is_output_named_like_input {
+            errors.push(format!("socket name `{}` is used twice", s.name));
+        }
+        if s.name.contains('.') || s.name.is_empty() {
+            errors.push(format!(
+                "socket name `{}` must be non-empty and contain no `.`",
+                s.name
+            ));
+        }
+    }
+    for p in &desc.params {
+        if let Err(e) = check_value(p, &p.default) {
+            errors.push(format!("parameter `{}` default: {e}", p.name));
+        }
+        if let (Some((lo, hi)), ParamValue::Number(d)) = (p.range, &p.default) {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                errors.push(format!(
+                    "parameter `{}` has an invalid range ({lo}, {hi})",
+                    p.name
+                ));
+            } else if *d < lo || *d > hi {
+                errors.push(format!(
+                    "parameter `{}` default {d} is outside its range ({lo}, {hi})",
+                    p.name
+                ));
+            }
+        }
+    }
+    match (desc.builtin, &desc.shader) {
+        (None, None) => errors.push("a node kind needs `shader` (or is built in)".to_string()),
+        (Some(Builtin::Image | Builtin::Output), Some(_)) => {
+            errors.push("built-in kinds `image` and `output` take no shader".to_string())
+        }
+        _ => {}
+    }
+    for pass in &desc.passes {
+        for n in pass.inputs.iter().chain(&pass.outputs) {
+            if desc.target(n).is_none() {
+                errors.push(format!(
+                    "pass `{}` names `{n}`, which is not an input, output or internal target",
+                    pass.name
+                ));
+            }
+        }
+        for n in &pass.outputs {
+            if desc.input(n).is_some() && desc.output(n).is_none() {
+                errors.push(format!("pass `{}` writes input `{n}`", pass.name));
+            }
+        }
+    }
+    for (tier, o) in &desc.tiers {
+        for (name, v) in &o.params {
+            match desc.param(name) {
+                None => errors.push(format!(
+                    "tier {tier:?} overrides unknown parameter `{name}`"
+                )),
+                Some(p) => {
+                    if let Err(e) = check_value(p, v) {
+                        errors.push(format!("tier {tier:?} parameter `{name}`: {e}"));
+                    }
+                }
+            }
+        }
+        if let Some(s) = o.scale {
+            if !(s.is_finite() && s > 0.0 && s <= 4.0) {
+                errors.push(format!("tier {tier:?} scale {s} must be in (0, 4]"));
+            }
+        }
+        for (name, prec) in &o.precision {
+            match desc.target(name) {
+                None => errors.push(format!(
+                    "tier {tier:?} sets the precision of unknown target `{name}`"
+                )),
+                Some(s) if s.ty == SocketType::Depth && *prec == Precision::Half => errors.push(
+                    format!("tier {tier:?} cannot make depth target `{name}` half precision"),
+                ),
+                _ => {}
+            }
+        }
+    }
+    for (out, inp) in &desc.bypass {
+        match (desc.output(out), desc.input(inp)) {
+            (Some(o), Some(i)) if o.ty == i.ty => {}
+            (Some(_), Some(_)) => {
+                errors.push(format!("bypass `{out}` ← `{inp}` joins different types"))
+            }
+            _ => errors.push(format!("bypass `{out}` ← `{inp}` names an unknown socket")),
+        }
+    }
+    if let Some(cond) = &desc.identity {
+        if let Err(e) = crate::compile::Condition::parse(cond) {
+            errors.push(format!("identity condition `{cond}`: {e}"));
+        } else if let Ok(c) = crate::compile::Condition::parse(cond) {
+            for name in c.params() {
+                if desc.param(&name).is_none() {
+                    errors.push(format!(
+                        "identity condition names unknown parameter `{name}`"
+                    ));
+                }
+            }
+        }
+    }
+    errors
+}
+
+impl Registry {
+    /// Loads every kind under `root/nodes` with shaders from `root/shaders`.
+    pub fn load(root: &Path) -> Registry {
+        let mut registry = Registry::default();
+        let shaders_dir = root.join("shaders");
+        let mut library = match ShaderLibrary::load(&shaders_dir) {
+            Ok(lib) => lib,
+            Err(diags) => {
+                registry
+                    .errors
+                    .extend(diags.into_iter().map(RegistryError::Shader));
+                ShaderLibrary::empty(&shaders_dir)
+            }
+        };
+        let mut files = Vec::new();
+        collect_files(&root.join("nodes"), "ron", &mut files);
+        for file in files {
+            match load_kind(root, &shaders_dir, &mut library, &file) {
+                Ok(kind) => {
+                    if let Some(existing) = registry.kinds.get(&kind.desc.name) {
+                        registry.errors.push(RegistryError::Descriptor {
+                            file: shown(root, &file),
+                            message: format!(
+                                "kind `{}` is already defined by {}",
+                                kind.desc.name,
+                                existing.file.display()
+                            ),
+                        });
+                    } else {
+                        registry.kinds.insert(kind.desc.name.clone(), kind);
+                    }
+                }
+                Err(mut errs) => registry.errors.append(&mut errs),
+            }
+        }
+        registry
+    }
+
+    pub fn get(&self, kind: &str) -> Option<&NodeKind> {
+        self.kinds.get(kind)
+    }
+}
+
+/// Loads one descriptor and its shader.
+pub fn load_kind(
+    root: &Path,
+    shaders_dir: &Path,
+    library: &mut ShaderLibrary,
+    file: &Path,
+) -> Result<NodeKind, Vec<RegistryError>> {
+    let file_shown = shown(root, file);
+    let derr = |message: String| RegistryError::Descriptor {
+        file: file_shown.clone(),
+        message,
+    };
+    let text =
+        std::fs::read_to_string(file).map_err(|e| vec![derr(format!("cannot read: {e}"))])?;
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut desc: Descriptor = options.from_str(&text).map_err(|e| {
+        vec![derr(format!(
+            "{}:{}: malformed descriptor: {}",
+            e.span.start.line, e.span.start.col, e.code
+        ))]
+    })?;
+    desc.normalize_passes();
+    let problems = check_descriptor(&desc);
+    if !problems.is_empty() {
+        return Err(problems
+            .into_iter()
+            .map(|m| derr(format!("kind `{}`: {m}", desc.name)))
+            .collect());
+    }
+    let shader = match &desc.shader {
+        None => None,
+        Some(rel) => {
+            let path = contained_path(shaders_dir, rel)
+                .map_err(|e| vec![derr(format!("shader path {e}"))])?;
+            if !path.is_file() {
+                return Err(vec![derr(format!(
+                    "kind `{}`: shader file shaders/{rel} does not exist",
+                    desc.name
+                ))]);
+            }
+            let composed = library
+                .compose_file(&path)
+                .map_err(|d| vec![RegistryError::Shader(d)])?;
+            let reflection = if desc.builtin == Some(Builtin::Scene) {
+                Reflection {
+                    uniform: None,
+                    passes: Vec::new(),
+                }
+            } else {
+                reflect::reflect(&desc, &composed).map_err(|msgs| {
+                    msgs.into_iter()
+                        .map(|message| RegistryError::Mismatch {
+                            descriptor: file_shown.clone(),
+                            shader: format!("shaders/{rel}"),
+                            message,
+                        })
+                        .collect::<Vec<_>>()
+                })?
+            };
+            Some(Arc::new(KindShader {
+                file: path,
+                composed,
+                reflection,
+            }))
+        }
+    };
+    let identity = desc
+        .identity
+        .as_deref()
+        .and_then(|c| crate::compile::Condition::parse(c).ok());
+    Ok(NodeKind {
+        desc,
+        file: PathBuf::from(file_shown),
+        shader,
+        identity,
+    })
+}

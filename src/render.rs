@@ -1,0 +1,260 @@
+//! The library's front door for rendering: compile a graph for a request, load what the plan
+//! needs (scene, images), execute it and read the result back. The CLI, tests and the editor
+//! all go through here, so they render the same thing.
+
+use crate::compile::{self, CompileErrors, PassOp, Plan, Request, Tier};
+use crate::gpu::{Context, Executor, FrameInputs, FrameStats, GpuError, TargetImage, Timing};
+use crate::graph::SocketRef;
+use crate::project::{LoadedGraph, Project};
+use crate::registry::SocketType;
+use crate::scene::{self, gpu::SceneGpu};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("{graph}: {errors}")]
+    Compile {
+        graph: String,
+        errors: CompileErrors,
+    },
+    #[error(transparent)]
+    Scene(#[from] scene::SceneError),
+    #[error(transparent)]
+    Image(#[from] crate::image_io::ImageError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("{0}")]
+    Input(String),
+}
+
+/// What to render, beyond the graph itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderRequest {
+    pub width: u32,
+    pub height: u32,
+    pub tier: Tier,
+    /// Any socket of any node; `None`: the graph's output.
+    pub target: Option<SocketRef>,
+    /// Overrides the graph's own scene.
+    pub scene: Option<PathBuf>,
+    pub exposed: std::collections::BTreeMap<String, crate::graph::ParamValue>,
+    pub timing: Timing,
+}
+
+impl Default for RenderRequest {
+    fn default() -> Self {
+        RenderRequest {
+            width: 1280,
+            height: 720,
+            tier: Tier::Final,
+            target: None,
+            scene: None,
+            exposed: Default::default(),
+            timing: Timing::Off,
+        }
+    }
+}
+
+impl RenderRequest {
+    pub fn compile_request(&self) -> Request {
+        Request {
+            outputs: self.target.iter().cloned().collect(),
+            tier: self.tier,
+            width: self.width,
+            height: self.height,
+            exposed: self.exposed.clone(),
+        }
+    }
+}
+
+/// A rendered target.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    pub image: TargetImage,
+    pub socket_type: SocketType,
+    pub plan: Plan,
+    pub stats: FrameStats,
+}
+
+struct CachedScene {
+    modified: Option<SystemTime>,
+    gpu: SceneGpu,
+}
+
+/// A GPU context with its caches (pipelines, textures, uploaded scenes), reused across frames.
+pub struct Renderer {
+    pub ctx: Context,
+    pub executor: Executor,
+    scenes: HashMap<PathBuf, CachedScene>,
+    images: HashMap<(PathBuf, u32, u32), (Option<SystemTime>, TargetImage)>,
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+impl Renderer {
+    pub fn new_headless() -> Result<Renderer, GpuError> {
+        Ok(Renderer::with_context(Context::new_headless()?))
+    }
+
+    pub fn with_context(ctx: Context) -> Renderer {
+        let executor = Executor::new(&ctx);
+        Renderer {
+            ctx,
+            executor,
+            scenes: HashMap::new(),
+            images: HashMap::new(),
+        }
+    }
+
+    pub fn compile(
+        &self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+    ) -> Result<Plan, RenderError> {
+        compile::compile(&graph.graph, &project.registry, &request.compile_request()).map_err(
+            |errors| RenderError::Compile {
+                graph: graph.path.display().to_string(),
+                errors,
+            },
+        )
+    }
+
+    /// Compiles, executes and reads back the first requested output.
+    pub fn render(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+    ) -> Result<Rendered, RenderError> {
+        let limit = self.ctx.max_texture_side();
+        if request.width > limit || request.height > limit {
+            return Err(GpuError::TooLarge {
+                width: request.width,
+                height: request.height,
+                limit,
+                adapter: self.ctx.adapter_name(),
+            }
+            .into());
+        }
+        let plan = self.compile(project, graph, request)?;
+        let stats = self.execute(project, graph, request, &plan)?;
+        let output = plan
+            .outputs
+            .first()
+            .ok_or_else(|| RenderError::Input("the plan produces no output".to_string()))?;
+        let image = self.executor.read(&self.ctx, &plan, output.resource)?;
+        let socket_type = plan.resources[output.resource].socket_type;
+        Ok(Rendered {
+            image,
+            socket_type,
+            plan,
+            stats,
+        })
+    }
+
+    /// Executes a compiled plan (loading the scene and images it needs).
+    pub fn execute(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+        plan: &Plan,
+    ) -> Result<FrameStats, RenderError> {
+        let needs_scene = plan
+            .passes
+            .iter()
+            .any(|p| matches!(p.op, PassOp::Scene { .. }));
+        let scene_key = if needs_scene {
+            let path = request.scene.clone().or_else(|| graph.scene_path()).ok_or_else(|| {
+                RenderError::Input(format!(
+                    "{}: the graph renders a scene but names none; set `scene` in the graph or pass --scene",
+                    graph.path.display()
+                ))
+            })?;
+            let stamp = modified(&path);
+            let fresh = !matches!(self.scenes.get(&path), Some(c) if c.modified == stamp && stamp.is_some());
+            if fresh {
+                let cpu = scene::load(&path)?;
+                let (gpu, err) =
+                    crate::gpu::scoped(&self.ctx, || SceneGpu::upload(&self.ctx, &cpu));
+                let gpu = gpu?;
+                if let Some(why) = err {
+                    return Err(RenderError::Input(format!(
+                        "{}: the GPU refused the scene's buffers or textures: {why}",
+                        path.display()
+                    )));
+                }
+                self.scenes.insert(
+                    path.clone(),
+                    CachedScene {
+                        modified: stamp,
+                        gpu,
+                    },
+                );
+            }
+            Some(path)
+        } else {
+            None
+        };
+        // Images of `image` nodes, resolved against the graph's folder.
+        let mut image_keys = Vec::new();
+        for pass in plan.passes.iter().filter(|p| matches!(p.op, PassOp::Image)) {
+            let Some(w) = pass.writes.first() else {
+                continue;
+            };
+            let res = &plan.resources[w.resource];
+            let rel = match pass.params.get("path") {
+                Some(crate::graph::ParamValue::Text(t)) if !t.is_empty() => t.clone(),
+                _ => {
+                    return Err(RenderError::Input(format!(
+                        "{}: node `{}`: parameter `path` names no image file",
+                        graph.path.display(),
+                        pass.node
+                    )));
+                }
+            };
+            let path = crate::registry::contained_path(graph.folder(), &rel).map_err(|e| {
+                RenderError::Input(format!(
+                    "{}: node `{}`: image path {e}",
+                    graph.path.display(),
+                    pass.node
+                ))
+            })?;
+            let key = (path.clone(), res.width, res.height);
+            let stamp = modified(&path);
+            let fresh =
+                !matches!(self.images.get(&key), Some((m, _)) if *m == stamp && stamp.is_some());
+            if fresh {
+                let img = crate::image_io::read_linear(&path, res.width, res.height)
+                    .map_err(|e| RenderError::Input(format!("node `{}`: {e}", pass.node)))?;
+                self.images.insert(key.clone(), (stamp, img));
+            }
+            image_keys.push((pass.node.clone(), key));
+        }
+        let mut inputs = FrameInputs {
+            scene: match &scene_key {
+                Some(k) => self.scenes.get_mut(k).map(|c| &mut c.gpu),
+                None => None,
+            },
+            images: HashMap::new(),
+        };
+        for (node, key) in &image_keys {
+            if let Some((_, img)) = self.images.get(key) {
+                inputs.images.insert(node.clone(), img);
+            }
+        }
+        let stats = self.executor.run(
+            &self.ctx,
+            &project.registry,
+            plan,
+            &mut inputs,
+            request.timing,
+        )?;
+        Ok(stats)
+    }
+}

@@ -1,0 +1,318 @@
+//! The project's own scene generator: writes `assets/scenes/still_life.gltf`, a small still
+//! life with painted control attributes, so that the shipped scene is reproducible from code
+//! (`cargo run --example generate_assets`).
+
+use super::CONTROL_ATTRIBUTES;
+use glam::{Quat, Vec3};
+use serde_json::{Value, json};
+use std::f32::consts::PI;
+
+/// Positions, normals, UVs and triangle indices of one shape.
+type Geometry = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<u32>);
+
+struct Shape {
+    name: &'static str,
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
+    indices: Vec<u32>,
+    /// Per control map (pigment, substrate, edge, abstraction), `None` when not painted.
+    controls: [Option<Vec<[f32; 4]>>; 4],
+    material: usize,
+    translation: Vec3,
+    rotation: Quat,
+}
+
+fn uv_sphere(radius: f32, rings: u32, segments: u32) -> Geometry {
+    let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for r in 0..=rings {
+        let v = r as f32 / rings as f32;
+        let theta = v * PI;
+        for s in 0..=segments {
+            let u = s as f32 / segments as f32;
+            let phi = u * 2.0 * PI;
+            let dir = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
+            p.push((dir * radius).to_array());
+            n.push(dir.to_array());
+            t.push([u, v]);
+        }
+    }
+    let row = segments + 1;
+    for r in 0..rings {
+        for s in 0..segments {
+            let a = r * row + s;
+            let b = a + row;
+            idx.extend([a, a + 1, b, a + 1, b + 1, b]);
+        }
+    }
+    (p, n, t, idx)
+}
+
+fn cuboid(size: Vec3) -> Geometry {
+    let h = size * 0.5;
+    let faces = [
+        (Vec3::X, Vec3::Z, Vec3::Y),
+        (Vec3::NEG_X, Vec3::NEG_Z, Vec3::Y),
+        (Vec3::Y, Vec3::X, Vec3::Z),
+        (Vec3::NEG_Y, Vec3::X, Vec3::NEG_Z),
+        (Vec3::Z, Vec3::NEG_X, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::X, Vec3::Y),
+    ];
+    let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (normal, u, v) in faces {
+        let base = p.len() as u32;
+        for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let q = normal * h + u * a * h + v * b * h;
+            p.push(q.to_array());
+            n.push(normal.to_array());
+            t.push([(a + 1.0) * 0.5, (1.0 - b) * 0.5]);
+        }
+        // Counter-clockwise seen from outside: u × v = normal for every face above.
+        let ccw = u.cross(v).dot(normal) > 0.0;
+        if ccw {
+            idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        } else {
+            idx.extend([base, base + 2, base + 1, base, base + 3, base + 2]);
+        }
+    }
+    (p, n, t, idx)
+}
+
+fn cylinder(radius: f32, height: f32, segments: u32) -> Geometry {
+    let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for s in 0..=segments {
+        let u = s as f32 / segments as f32;
+        let a = u * 2.0 * PI;
+        let dir = Vec3::new(a.cos(), 0.0, a.sin());
+        for (y, v) in [(-height * 0.5, 1.0), (height * 0.5, 0.0)] {
+            p.push([dir.x * radius, y, dir.z * radius]);
+            n.push(dir.to_array());
+            t.push([u, v]);
+        }
+    }
+    for s in 0..segments {
+        let a = s * 2;
+        idx.extend([a, a + 1, a + 2, a + 1, a + 3, a + 2]);
+    }
+    // Top cap.
+    let center = p.len() as u32;
+    p.push([0.0, height * 0.5, 0.0]);
+    n.push([0.0, 1.0, 0.0]);
+    t.push([0.5, 0.5]);
+    for s in 0..=segments {
+        let a = s as f32 / segments as f32 * 2.0 * PI;
+        p.push([a.cos() * radius, height * 0.5, a.sin() * radius]);
+        n.push([0.0, 1.0, 0.0]);
+        t.push([0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()]);
+    }
+    for s in 0..segments {
+        idx.extend([center, center + 2 + s, center + 1 + s]);
+    }
+    (p, n, t, idx)
+}
+
+fn still_life_shapes() -> Vec<Shape> {
+    let mut shapes = Vec::new();
+    let (p, n, t, i) = cuboid(Vec3::new(7.0, 0.2, 5.5));
+    shapes.push(Shape {
+        name: "table",
+        positions: p,
+        normals: n,
+        uvs: t.iter().map(|u| [u[0] * 3.0, u[1] * 2.4]).collect(),
+        indices: i,
+        controls: [None, None, None, None],
+        material: 0,
+        translation: Vec3::new(0.0, -0.1, 0.0),
+        rotation: Quat::IDENTITY,
+    });
+    // Sphere: edge intensity grows towards the top, pigment density varies in bands.
+    let (p, n, t, i) = uv_sphere(1.0, 24, 48);
+    let edge = p
+        .iter()
+        .map(|q| [q[1].clamp(-1.0, 1.0), 0.5 * q[1], 0.0, 0.0])
+        .collect();
+    let pigment = p
+        .iter()
+        .map(|q| [0.0, 0.0, 0.6 * (q[0] * 3.0).sin(), 0.0])
+        .collect();
+    shapes.push(Shape {
+        name: "sphere",
+        positions: p,
+        normals: n,
+        uvs: t,
+        indices: i,
+        controls: [Some(pigment), None, Some(edge), None],
+        material: 1,
+        translation: Vec3::new(-1.3, 1.0, 0.3),
+        rotation: Quat::IDENTITY,
+    });
+    // Box: substrate distortion on the left half, colour bleeding on its top face.
+    let (p, n, t, i) = cuboid(Vec3::splat(1.5));
+    let substrate = p
+        .iter()
+        .map(|q| [if q[0] < 0.0 { 0.8 } else { 0.0 }, 0.0, 0.0, 0.0])
+        .collect();
+    let abstraction = n
+        .iter()
+        .map(|q| [0.0, 0.0, if q[1] > 0.5 { 1.0 } else { 0.0 }, 0.0])
+        .collect();
+    shapes.push(Shape {
+        name: "box",
+        positions: p,
+        normals: n,
+        uvs: t,
+        indices: i,
+        controls: [None, Some(substrate), None, Some(abstraction)],
+        material: 2,
+        translation: Vec3::new(1.4, 0.75, -0.6),
+        rotation: Quat::from_rotation_y(0.6),
+    });
+    // Cylinder: diluted pigment (negative density) and thinner edges.
+    let (p, n, t, i) = cylinder(0.55, 2.2, 40);
+    let pigment = p.iter().map(|_| [0.0, -0.5, -0.7, 0.0]).collect();
+    let edge = p.iter().map(|_| [-0.4, -0.6, 0.0, 0.0]).collect();
+    shapes.push(Shape {
+        name: "vase",
+        positions: p,
+        normals: n,
+        uvs: t,
+        indices: i,
+        controls: [Some(pigment), None, Some(edge), None],
+        material: 3,
+        translation: Vec3::new(0.3, 1.1, -2.0),
+        rotation: Quat::IDENTITY,
+    });
+    shapes
+}
+
+/// A 64×64 linen weave, tinted by the table's base colour factor; exercises the texture path.
+fn linen_png() -> Vec<u8> {
+    let img = image::RgbaImage::from_fn(64, 64, |x, y| {
+        let warp = ((x as f32 * 0.8).sin() * 0.5 + 0.5) * if (y / 2) % 2 == 0 { 1.0 } else { 0.6 };
+        let weft = ((y as f32 * 0.8).sin() * 0.5 + 0.5) * if (x / 2) % 2 == 0 { 0.6 } else { 1.0 };
+        let v = (200.0 + 55.0 * warp.max(weft)) as u8;
+        image::Rgba([v, v, v.saturating_sub(8), 255])
+    });
+    let mut bytes = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
+    let _ = image::ImageEncoder::write_image(
+        encoder,
+        img.as_raw(),
+        64,
+        64,
+        image::ExtendedColorType::Rgba8,
+    );
+    bytes
+}
+
+/// The glTF JSON text of the still life (one file, buffer embedded as a data URI).
+pub fn still_life_gltf() -> String {
+    use base64::Engine;
+    let shapes = still_life_shapes();
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut push = |bin: &mut Vec<u8>,
+                    data: Vec<u8>,
+                    target: u32,
+                    stride: Option<usize>|
+     -> usize {
+        while !bin.len().is_multiple_of(4) {
+            bin.push(0);
+        }
+        let mut view = json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len(), "target": target});
+        if let Some(s) = stride {
+            view["byteStride"] = json!(s);
+        }
+        bin.extend(data);
+        views.push(view);
+        views.len() - 1
+    };
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    for (k, shape) in shapes.iter().enumerate() {
+        let floats = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+        let mut attributes = serde_json::Map::new();
+        let (mut min, mut max) = ([f32::MAX; 3], [f32::MIN; 3]);
+        for p in &shape.positions {
+            for c in 0..3 {
+                min[c] = min[c].min(p[c]);
+                max[c] = max[c].max(p[c]);
+            }
+        }
+        let count = shape.positions.len();
+        let v = push(&mut bin, floats(&shape.positions.concat()), 34962, Some(12));
+        accessors.push(json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC3", "min": min, "max": max}));
+        attributes.insert("POSITION".into(), json!(accessors.len() - 1));
+        let v = push(&mut bin, floats(&shape.normals.concat()), 34962, Some(12));
+        accessors
+            .push(json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC3"}));
+        attributes.insert("NORMAL".into(), json!(accessors.len() - 1));
+        let v = push(&mut bin, floats(&shape.uvs.concat()), 34962, Some(8));
+        accessors
+            .push(json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC2"}));
+        attributes.insert("TEXCOORD_0".into(), json!(accessors.len() - 1));
+        for (c, name) in CONTROL_ATTRIBUTES.iter().enumerate() {
+            if let Some(values) = &shape.controls[c] {
+                let v = push(&mut bin, floats(&values.concat()), 34962, Some(16));
+                accessors.push(
+                    json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC4"}),
+                );
+                attributes.insert((*name).into(), json!(accessors.len() - 1));
+            }
+        }
+        let idx: Vec<u8> = shape
+            .indices
+            .iter()
+            .flat_map(|i| (*i as u16).to_le_bytes())
+            .collect();
+        let v = push(&mut bin, idx, 34963, None);
+        accessors.push(json!({"bufferView": v, "componentType": 5123, "count": shape.indices.len(), "type": "SCALAR"}));
+        meshes.push(json!({
+            "name": shape.name,
+            "primitives": [{"attributes": Value::Object(attributes), "indices": accessors.len() - 1, "material": shape.material}]
+        }));
+        nodes.push(json!({
+            "name": shape.name,
+            "mesh": k,
+            "translation": shape.translation.to_array(),
+            "rotation": shape.rotation.to_array(),
+        }));
+    }
+    let eye = Vec3::new(4.4, 4.6, 9.6);
+    let target = Vec3::new(0.0, 0.6, -0.6);
+    let view = glam::Mat4::look_at_rh(eye, target, Vec3::Y);
+    let (_, rot, _) = view.inverse().to_scale_rotation_translation();
+    nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": rot.to_array()}));
+    let node_ids: Vec<usize> = (0..nodes.len()).collect();
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "atelier scene generator (src/scene/generate.rs)"},
+        "scene": 0,
+        "scenes": [{"name": "still_life", "nodes": node_ids}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.62, "znear": 0.5, "zfar": 40.0, "aspectRatio": 1.7778}}],
+        "materials": [
+            {"name": "table_linen", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.62, 0.5, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}},
+            {"name": "orange", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.32, 0.08, 1.0], "metallicFactor": 0.0}},
+            {"name": "blue_box", "pbrMetallicRoughness": {"baseColorFactor": [0.12, 0.25, 0.6, 1.0], "metallicFactor": 0.0}},
+            {"name": "green_vase", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.45, 0.25, 1.0], "metallicFactor": 0.0}}
+        ],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9729}],
+        "images": [{"name": "linen", "uri": format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(linen_png()))}],
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{
+            "byteLength": bin.len(),
+            "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bin))
+        }],
+    });
+    let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    text.push('\n');
+    text
+}

@@ -1,0 +1,563 @@
+//! glTF 2.0 import with every index, offset and count checked before it is used: a broken file
+//! is an error naming the file and the element, never a panic or an out-of-bounds read.
+
+use super::{CONTROL_ATTRIBUTES, Camera, Material, Mesh, Scene, Texture, Vertex};
+use glam::{Mat4, Vec3};
+use std::path::{Path, PathBuf};
+
+/// More than this many vertices or indices in one primitive is treated as a corrupt file.
+const MAX_ELEMENTS: usize = 1 << 26;
+/// Largest texture side accepted (the GPU limit of most adapters).
+pub const MAX_TEXTURE_SIDE: u32 = 16384;
+
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {what}")]
+pub struct SceneError {
+    pub file: String,
+    pub what: String,
+}
+
+fn err(file: &str, what: impl Into<String>) -> SceneError {
+    SceneError {
+        file: file.to_string(),
+        what: what.into(),
+    }
+}
+
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let shown = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| err(&shown, format!("cannot read scene: {e}")))?;
+    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    load_from_bytes(&bytes, &folder, &shown)
+}
+
+/// Resolves a URI relative to the scene's folder, refusing paths that leave it.
+fn external(folder: &Path, uri: &str, file: &str) -> Result<PathBuf, SceneError> {
+    if uri.contains("://") {
+        return Err(err(
+            file,
+            format!("`{uri}`: only data URIs and relative files are supported"),
+        ));
+    }
+    let decoded = uri.replace("%20", " ");
+    crate::registry::contained_path(folder, &decoded)
+        .map_err(|e| err(file, format!("file reference {e}")))
+}
+
+fn data_uri(uri: &str) -> Option<Result<Vec<u8>, String>> {
+    use base64::Engine;
+    let rest = uri.strip_prefix("data:")?;
+    let (_, payload) = rest.split_once(";base64,")?;
+    Some(
+        base64::engine::general_purpose::STANDARD
+            .decode(payload)
+            .map_err(|e| e.to_string()),
+    )
+}
+
+struct Buffers {
+    data: Vec<Vec<u8>>,
+}
+
+impl Buffers {
+    /// The bytes of an accessor, checked against its view and buffer: (bytes, stride, count).
+    fn accessor<'a>(
+        &'a self,
+        a: &gltf::Accessor,
+        file: &str,
+    ) -> Result<(&'a [u8], usize, usize), SceneError> {
+        let what = format!("accessor {}", a.index());
+        if a.sparse().is_some() {
+            return Err(err(
+                file,
+                format!("{what}: sparse accessors are not supported"),
+            ));
+        }
+        let view = a
+            .view()
+            .ok_or_else(|| err(file, format!("{what} has no buffer view")))?;
+        let buffer = self.data.get(view.buffer().index()).ok_or_else(|| {
+            err(
+                file,
+                format!("{what}: buffer {} is missing", view.buffer().index()),
+            )
+        })?;
+        let count = a.count();
+        if count > MAX_ELEMENTS {
+            return Err(err(
+                file,
+                format!("{what}: count {count} is absurd (limit {MAX_ELEMENTS})"),
+            ));
+        }
+        let elem = a.size();
+        let stride = view.stride().unwrap_or(elem);
+        if stride < elem {
+            return Err(err(
+                file,
+                format!("{what}: stride {stride} is smaller than its element ({elem} bytes)"),
+            ));
+        }
+        let needed = if count == 0 {
+            0
+        } else {
+            stride * (count - 1) + elem
+        };
+        let view_end = view.offset().checked_add(view.length());
+        if view_end.is_none_or(|end| end > buffer.len()) {
+            return Err(err(
+                file,
+                format!(
+                    "buffer view {} (offset {}, length {}) runs past the end of buffer {} ({} bytes)",
+                    view.index(),
+                    view.offset(),
+                    view.length(),
+                    view.buffer().index(),
+                    buffer.len()
+                ),
+            ));
+        }
+        if a.offset()
+            .checked_add(needed)
+            .is_none_or(|end| end > view.length())
+        {
+            return Err(err(
+                file,
+                format!(
+                    "{what} ({count} elements of {elem} bytes at offset {}) runs past buffer view {} ({} bytes)",
+                    a.offset(),
+                    view.index(),
+                    view.length()
+                ),
+            ));
+        }
+        let start = view.offset() + a.offset();
+        Ok((&buffer[start..start + needed], stride, count))
+    }
+
+    fn floats(
+        &self,
+        a: &gltf::Accessor,
+        file: &str,
+        dims: &[gltf::accessor::Dimensions],
+    ) -> Result<Vec<[f32; 4]>, SceneError> {
+        if a.data_type() != gltf::accessor::DataType::F32 {
+            return Err(err(
+                file,
+                format!(
+                    "accessor {} must hold 32-bit floats (found {:?})",
+                    a.index(),
+                    a.data_type()
+                ),
+            ));
+        }
+        if !dims.contains(&a.dimensions()) {
+            return Err(err(
+                file,
+                format!(
+                    "accessor {} has type {:?}; expected one of {dims:?}",
+                    a.index(),
+                    a.dimensions()
+                ),
+            ));
+        }
+        let n = a.dimensions().multiplicity();
+        let (bytes, stride, count) = self.accessor(a, file)?;
+        let mut out = Vec::with_capacity(count);
+        for i in 0..count {
+            let mut v = [0.0f32; 4];
+            for (k, slot) in v.iter_mut().enumerate().take(n) {
+                let at = i * stride + k * 4;
+                *slot =
+                    f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
+            }
+            out.push(v);
+        }
+        Ok(out)
+    }
+
+    fn indices(&self, a: &gltf::Accessor, file: &str) -> Result<Vec<u32>, SceneError> {
+        use gltf::accessor::DataType;
+        if a.dimensions() != gltf::accessor::Dimensions::Scalar {
+            return Err(err(
+                file,
+                format!("index accessor {} must be SCALAR", a.index()),
+            ));
+        }
+        let (bytes, stride, count) = self.accessor(a, file)?;
+        let mut out = Vec::with_capacity(count);
+        for i in 0..count {
+            let at = i * stride;
+            out.push(match a.data_type() {
+                DataType::U8 => u32::from(bytes[at]),
+                DataType::U16 => u32::from(u16::from_le_bytes([bytes[at], bytes[at + 1]])),
+                DataType::U32 => {
+                    u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+                }
+                other => {
+                    return Err(err(
+                        file,
+                        format!("index accessor {} has component type {other:?}", a.index()),
+                    ));
+                }
+            });
+        }
+        Ok(out)
+    }
+}
+
+fn decode_image(bytes: &[u8], file: &str, what: &str) -> Result<Texture, SceneError> {
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| err(file, format!("{what}: {e}")))?;
+    let (w, h) = reader
+        .into_dimensions()
+        .map_err(|e| err(file, format!("{what}: cannot read the image header: {e}")))?;
+    if w == 0 || h == 0 || w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
+        return Err(err(
+            file,
+            format!("{what} is {w}x{h} px; textures must be 1..={MAX_TEXTURE_SIDE} px per side"),
+        ));
+    }
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| err(file, format!("{what}: {e}")))?;
+    let img = reader
+        .decode()
+        .map_err(|e| err(file, format!("{what}: cannot decode: {e}")))?;
+    let rgba = img.to_rgba8();
+    Ok(Texture {
+        width: rgba.width(),
+        height: rgba.height(),
+        rgba8: rgba.into_raw(),
+    })
+}
+
+pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene, SceneError> {
+    let gltf = gltf::Gltf::from_slice(bytes)
+        .map_err(|e| err(file, format!("not a valid glTF 2.0 file: {e}")))?;
+    let doc = &gltf.document;
+    let mut buffers = Buffers { data: Vec::new() };
+    for b in doc.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+                err(
+                    file,
+                    format!("buffer {} refers to a GLB chunk that is missing", b.index()),
+                )
+            })?,
+            gltf::buffer::Source::Uri(uri) => match data_uri(uri) {
+                Some(r) => {
+                    r.map_err(|e| err(file, format!("buffer {}: bad base64 data: {e}", b.index())))?
+                }
+                None => {
+                    let path = external(folder, uri, file)?;
+                    std::fs::read(&path).map_err(|e| {
+                        err(
+                            file,
+                            format!("buffer {}: cannot read {}: {e}", b.index(), path.display()),
+                        )
+                    })?
+                }
+            },
+        };
+        if data.len() < b.length() {
+            return Err(err(
+                file,
+                format!(
+                    "buffer {} declares {} bytes but holds {}",
+                    b.index(),
+                    b.length(),
+                    data.len()
+                ),
+            ));
+        }
+        buffers.data.push(data);
+    }
+
+    let mut textures = Vec::new();
+    let mut texture_of_image = vec![None; doc.images().len()];
+    let mut load_texture = |image: gltf::image::Image| -> Result<usize, SceneError> {
+        if let Some(t) = texture_of_image[image.index()] {
+            return Ok(t);
+        }
+        let what = format!("image {}", image.index());
+        let encoded: Vec<u8> = match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let buffer = buffers
+                    .data
+                    .get(view.buffer().index())
+                    .ok_or_else(|| err(file, format!("{what}: buffer is missing")))?;
+                let end = view.offset() + view.length();
+                if end > buffer.len() {
+                    return Err(err(
+                        file,
+                        format!("{what}: buffer view {} runs past its buffer", view.index()),
+                    ));
+                }
+                buffer[view.offset()..end].to_vec()
+            }
+            gltf::image::Source::Uri { uri, .. } => match data_uri(uri) {
+                Some(r) => r.map_err(|e| err(file, format!("{what}: bad base64 data: {e}")))?,
+                None => {
+                    let path = external(folder, uri, file)?;
+                    std::fs::read(&path).map_err(|e| {
+                        err(file, format!("{what}: cannot read {}: {e}", path.display()))
+                    })?
+                }
+            },
+        };
+        textures.push(decode_image(&encoded, file, &what)?);
+        texture_of_image[image.index()] = Some(textures.len() - 1);
+        Ok(textures.len() - 1)
+    };
+
+    let mut materials = Vec::new();
+    for m in doc.materials() {
+        let pbr = m.pbr_metallic_roughness();
+        let base_color_texture = match pbr.base_color_texture() {
+            Some(info) => Some(load_texture(info.texture().source())?),
+            None => None,
+        };
+        materials.push(Material {
+            name: m.name().unwrap_or("material").to_string(),
+            base_color: pbr.base_color_factor(),
+            base_color_texture,
+        });
+    }
+
+    let mut meshes = Vec::new();
+    let mut camera = None;
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| err(file, "the file has no scene"))?;
+    // Depth-first in file order (the stack holds siblings reversed).
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    stack.reverse();
+    let mut visited = 0usize;
+    while let Some((node, parent, depth)) = stack.pop() {
+        visited += 1;
+        if depth > 256 || visited > 1_000_000 {
+            return Err(err(file, "the node hierarchy is too deep or cyclic"));
+        }
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent * local;
+        if camera.is_none() {
+            if let Some(cam) = node.camera() {
+                if let gltf::camera::Projection::Perspective(p) = cam.projection() {
+                    let yfov = p.yfov();
+                    let znear = p.znear();
+                    if !(yfov.is_finite()
+                        && yfov > 0.0
+                        && yfov < std::f32::consts::PI
+                        && znear > 0.0)
+                    {
+                        return Err(err(
+                            file,
+                            format!(
+                                "camera {}: invalid perspective (yfov {yfov}, znear {znear})",
+                                cam.index()
+                            ),
+                        ));
+                    }
+                    camera = Some((world, yfov, znear, p.zfar()));
+                }
+            }
+        }
+        if let Some(mesh) = node.mesh() {
+            for prim in mesh.primitives() {
+                meshes.push(read_primitive(&buffers, &mesh, &prim, world, file)?);
+            }
+        }
+        let children: Vec<gltf::Node> = node.children().collect();
+        for child in children.into_iter().rev() {
+            stack.push((child, world, depth + 1));
+        }
+    }
+    if meshes.is_empty() {
+        return Err(err(file, "the scene has no triangle meshes"));
+    }
+    let mut min = Vec3::splat(f32::INFINITY);
+    let mut max = Vec3::splat(f32::NEG_INFINITY);
+    for m in &meshes {
+        for v in &m.vertices {
+            let p = m.world_from_mesh.transform_point3(Vec3::from(v.position));
+            min = min.min(p);
+            max = max.max(p);
+        }
+    }
+    if !(min.is_finite() && max.is_finite()) {
+        return Err(err(file, "vertex positions are not finite"));
+    }
+    let framing = Camera::framing(min, max);
+    let (camera, camera_from_file) = match camera {
+        Some((world, yfov, znear, zfar)) => {
+            let radius = (max - min).length();
+            let eye = world.transform_point3(Vec3::ZERO);
+            let far = zfar.unwrap_or((eye - (min + max) * 0.5).length() + radius * 2.0);
+            (
+                Camera {
+                    world_from_camera: world,
+                    yfov,
+                    znear,
+                    zfar: far.max(znear * 2.0),
+                },
+                true,
+            )
+        }
+        None => (framing, false),
+    };
+    // Base colour factors are linear already; textures stay sRGB and are decoded on the GPU.
+    Ok(Scene {
+        meshes,
+        materials,
+        textures,
+        camera,
+        camera_from_file,
+        bounds: (min, max),
+    })
+}
+
+fn read_primitive(
+    buffers: &Buffers,
+    mesh: &gltf::Mesh,
+    prim: &gltf::Primitive,
+    world: Mat4,
+    file: &str,
+) -> Result<Mesh, SceneError> {
+    use gltf::accessor::Dimensions::{Vec2, Vec3 as D3, Vec4};
+    let name = mesh.name().unwrap_or("mesh").to_string();
+    let at = |what: &str| {
+        format!(
+            "mesh {} `{name}` primitive {}: {what}",
+            mesh.index(),
+            prim.index()
+        )
+    };
+    if prim.mode() != gltf::mesh::Mode::Triangles {
+        return Err(err(
+            file,
+            at(&format!(
+                "mode {:?} is not supported; use triangles",
+                prim.mode()
+            )),
+        ));
+    }
+    let positions = prim
+        .get(&gltf::Semantic::Positions)
+        .ok_or_else(|| err(file, at("has no POSITION attribute")))?;
+    let positions = buffers.floats(&positions, file, &[D3])?;
+    let n = positions.len();
+    let check_len = |v: &Vec<[f32; 4]>, what: &str| {
+        if v.len() == n {
+            Ok(())
+        } else {
+            Err(err(
+                file,
+                at(&format!(
+                    "{what} has {} elements but POSITION has {n}",
+                    v.len()
+                )),
+            ))
+        }
+    };
+    let normals = match prim.get(&gltf::Semantic::Normals) {
+        Some(a) => {
+            let v = buffers.floats(&a, file, &[D3])?;
+            check_len(&v, "NORMAL")?;
+            Some(v)
+        }
+        None => None,
+    };
+    let uvs = match prim.get(&gltf::Semantic::TexCoords(0)) {
+        Some(a) => {
+            let v = buffers.floats(&a, file, &[Vec2])?;
+            check_len(&v, "TEXCOORD_0")?;
+            Some(v)
+        }
+        None => None,
+    };
+    let mut controls: Vec<Option<Vec<[f32; 4]>>> = Vec::new();
+    for attr in CONTROL_ATTRIBUTES {
+        let semantic = gltf::Semantic::Extras(attr.trim_start_matches('_').to_string());
+        controls.push(match prim.get(&semantic) {
+            Some(a) => {
+                let v = buffers.floats(&a, file, &[D3, Vec4])?;
+                check_len(&v, attr)?;
+                Some(v)
+            }
+            None => None,
+        });
+    }
+    let indices = match prim.indices() {
+        Some(a) => buffers.indices(&a, file)?,
+        None => (0..n as u32).collect(),
+    };
+    if indices.len() % 3 != 0 {
+        return Err(err(
+            file,
+            at(&format!(
+                "{} indices is not a whole number of triangles",
+                indices.len()
+            )),
+        ));
+    }
+    if let Some(bad) = indices.iter().find(|&&i| i as usize >= n) {
+        return Err(err(
+            file,
+            at(&format!("index {bad} is out of range ({n} vertices)")),
+        ));
+    }
+    let normals = match normals {
+        Some(v) => v.into_iter().map(|p| [p[0], p[1], p[2]]).collect(),
+        None => smooth_normals(&positions, &indices),
+    };
+    let vertices = (0..n)
+        .map(|i| {
+            let mut control = [[0.0f32; 4]; 4];
+            for (k, c) in controls.iter().enumerate() {
+                if let Some(values) = c {
+                    control[k] = values[i];
+                }
+            }
+            Vertex {
+                position: [positions[i][0], positions[i][1], positions[i][2]],
+                normal: normals[i],
+                uv: uvs
+                    .as_ref()
+                    .map(|u| [u[i][0], u[i][1]])
+                    .unwrap_or([0.0, 0.0]),
+                control,
+            }
+        })
+        .collect();
+    Ok(Mesh {
+        name,
+        vertices,
+        indices,
+        material: prim.material().index(),
+        world_from_mesh: world,
+    })
+}
+
+/// Area-weighted vertex normals for meshes that ship none.
+fn smooth_normals(positions: &[[f32; 4]], indices: &[u32]) -> Vec<[f32; 3]> {
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    for t in indices.chunks_exact(3) {
+        let p = |i: u32| {
+            Vec3::new(
+                positions[i as usize][0],
+                positions[i as usize][1],
+                positions[i as usize][2],
+            )
+        };
+        let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+        for &i in t {
+            acc[i as usize] += n;
+        }
+    }
+    acc.into_iter()
+        .map(|n| n.try_normalize().unwrap_or(Vec3::Y).to_array())
+        .collect()
+}

@@ -1,0 +1,445 @@
+//! The scene pass on the GPU: meshes uploaded once, drawn into the G-buffer (surface entry)
+//! or the control maps (control entry), with only the attachments the plan needs.
+
+use super::{Scene, Vertex};
+use crate::gpu::{Context, GpuError, scoped, texture_format};
+use crate::graph::ParamValue;
+use crate::registry::{KindShader, TargetFormat};
+use glam::Vec3;
+use std::collections::{BTreeMap, HashMap};
+use wgpu::util::DeviceExt;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FrameUniform {
+    clip_from_world: [[f32; 4]; 4],
+    view_from_world: [[f32; 4]; 4],
+    light_dir_view: [f32; 4],
+    light_color: [f32; 4],
+    ambient: [f32; 4],
+    background: [f32; 4],
+    /// x: far plane (background depth)
+    depth: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ObjectUniform {
+    world_from_mesh: [[f32; 4]; 4],
+    normal_from_mesh: [[f32; 4]; 4],
+    base_color: [f32; 4],
+    flags: [u32; 4],
+}
+
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+    bind_group: wgpu::BindGroup,
+}
+
+/// A scene uploaded to the GPU with its pass pipelines.
+pub struct SceneGpu {
+    meshes: Vec<GpuMesh>,
+    frame_layout: wgpu::BindGroupLayout,
+    object_layout: wgpu::BindGroupLayout,
+    pipelines: HashMap<(u64, String, Vec<Option<TargetFormat>>), wgpu::RenderPipeline>,
+    pub camera: super::Camera,
+}
+
+fn param_f32(params: &BTreeMap<String, ParamValue>, name: &str, default: f32) -> f32 {
+    params
+        .get(name)
+        .and_then(ParamValue::as_f64)
+        .map(|v| v as f32)
+        .unwrap_or(default)
+}
+
+fn param_color(params: &BTreeMap<String, ParamValue>, name: &str, default: [f32; 3]) -> [f32; 3] {
+    match params.get(name) {
+        Some(ParamValue::Vector(v)) if v.len() >= 3 => [v[0] as f32, v[1] as f32, v[2] as f32],
+        _ => default,
+    }
+}
+
+impl SceneGpu {
+    pub fn upload(ctx: &Context, scene: &Scene) -> Result<SceneGpu, GpuError> {
+        let device = &ctx.device;
+        let limit = ctx.max_texture_side();
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene frame"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene object"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("base colour"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let mut textures = Vec::new();
+        for (i, t) in scene.textures.iter().enumerate() {
+            if t.width > limit || t.height > limit {
+                return Err(GpuError::TooLarge {
+                    width: t.width,
+                    height: t.height,
+                    limit,
+                    adapter: ctx.adapter_name(),
+                });
+            }
+            let texture = device.create_texture_with_data(
+                &ctx.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some(&format!("scene texture {i}")),
+                    size: wgpu::Extent3d {
+                        width: t.width,
+                        height: t.height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &t.rgba8,
+            );
+            textures.push(texture.create_view(&Default::default()));
+        }
+        let white = device
+            .create_texture_with_data(
+                &ctx.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("white"),
+                    size: wgpu::Extent3d {
+                        width: 1,
+                        height: 1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &[255, 255, 255, 255],
+            )
+            .create_view(&Default::default());
+        let default_material = super::Material::default();
+        let mut meshes = Vec::new();
+        for mesh in &scene.meshes {
+            let material = mesh
+                .material
+                .and_then(|m| scene.materials.get(m))
+                .unwrap_or(&default_material);
+            let view = material
+                .base_color_texture
+                .and_then(|t| textures.get(t))
+                .unwrap_or(&white);
+            let object = ObjectUniform {
+                world_from_mesh: mesh.world_from_mesh.to_cols_array_2d(),
+                normal_from_mesh: mesh
+                    .world_from_mesh
+                    .inverse()
+                    .transpose()
+                    .to_cols_array_2d(),
+                base_color: material.base_color,
+                flags: [u32::from(material.base_color_texture.is_some()), 0, 0, 0],
+            };
+            let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("scene object"),
+                contents: bytemuck::bytes_of(&object),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(&mesh.name),
+                layout: &object_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniform.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&sampler),
+                    },
+                ],
+            });
+            meshes.push(GpuMesh {
+                vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&mesh.name),
+                    contents: bytemuck::cast_slice(&mesh.vertices),
+                    usage: wgpu::BufferUsages::VERTEX,
+                }),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&mesh.name),
+                    contents: bytemuck::cast_slice(&mesh.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+                count: mesh.indices.len() as u32,
+                bind_group,
+            });
+        }
+        Ok(SceneGpu {
+            meshes,
+            frame_layout,
+            object_layout,
+            pipelines: HashMap::new(),
+            camera: scene.camera,
+        })
+    }
+
+    fn pipeline(
+        &mut self,
+        ctx: &Context,
+        shader: &KindShader,
+        entry: &str,
+        writes: &[Option<TargetFormat>],
+    ) -> Result<&wgpu::RenderPipeline, GpuError> {
+        let key = (
+            shader.composed.source_hash,
+            entry.to_string(),
+            writes.to_vec(),
+        );
+        if !self.pipelines.contains_key(&key) {
+            let attributes = wgpu::vertex_attr_array![
+                0 => Float32x3, 1 => Float32x3, 2 => Float32x2,
+                3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+            ];
+            let targets: Vec<Option<wgpu::ColorTargetState>> = writes
+                .iter()
+                .map(|w| {
+                    w.map(|f| wgpu::ColorTargetState {
+                        format: texture_format(f),
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })
+                })
+                .collect();
+            let (pipeline, err) = scoped(ctx, || {
+                let module = ctx
+                    .device
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some("scene"),
+                        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+                            shader.composed.module.clone(),
+                        )),
+                    });
+                let layout = ctx
+                    .device
+                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("scene"),
+                        bind_group_layouts: &[Some(&self.frame_layout), Some(&self.object_layout)],
+                        immediate_size: 0,
+                    });
+                ctx.device
+                    .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                        label: Some(entry),
+                        layout: Some(&layout),
+                        vertex: wgpu::VertexState {
+                            module: &module,
+                            entry_point: Some("vs_main"),
+                            compilation_options: Default::default(),
+                            buffers: &[Some(wgpu::VertexBufferLayout {
+                                array_stride: std::mem::size_of::<Vertex>() as u64,
+                                step_mode: wgpu::VertexStepMode::Vertex,
+                                attributes: &attributes,
+                            })],
+                        },
+                        // Imported meshes are often open or single-sided: draw both faces and let
+                        // the shader flip the normal of back faces.
+                        primitive: wgpu::PrimitiveState {
+                            cull_mode: None,
+                            ..Default::default()
+                        },
+                        depth_stencil: Some(wgpu::DepthStencilState {
+                            format: wgpu::TextureFormat::Depth32Float,
+                            depth_write_enabled: Some(true),
+                            depth_compare: Some(wgpu::CompareFunction::Less),
+                            stencil: Default::default(),
+                            bias: Default::default(),
+                        }),
+                        multisample: Default::default(),
+                        fragment: Some(wgpu::FragmentState {
+                            module: &module,
+                            entry_point: Some(entry),
+                            compilation_options: Default::default(),
+                            targets: &targets,
+                        }),
+                        multiview_mask: None,
+                        cache: None,
+                    })
+            });
+            if let Some(why) = err {
+                return Err(GpuError::Pipeline {
+                    kind: "scene".to_string(),
+                    file: shader.file.display().to_string(),
+                    pass: entry.to_string(),
+                    why,
+                });
+            }
+            self.pipelines.insert(key.clone(), pipeline);
+        }
+        self.pipelines
+            .get(&key)
+            .ok_or_else(|| GpuError::Other("scene pipeline cache lost an entry".to_string()))
+    }
+
+    /// Records one geometry pass. `targets[i]` is the view for output location `i`, if needed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        shader: &KindShader,
+        entry: &str,
+        targets: &[Option<(&wgpu::TextureView, TargetFormat, [f64; 4])>],
+        zbuffer: &wgpu::TextureView,
+        size: (u32, u32),
+        params: &BTreeMap<String, ParamValue>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) -> Result<(), GpuError> {
+        let writes: Vec<Option<TargetFormat>> = targets.iter().map(|t| t.map(|t| t.1)).collect();
+        let camera = self.camera;
+        let aspect = size.0 as f32 / size.1.max(1) as f32;
+        let view = camera.view();
+        let proj = camera.projection(aspect);
+        // Default key light: above and to the left of the camera, so the visible side is lit.
+        let light_view = Vec3::new(-0.45, 0.75, 0.5).normalize();
+        let intensity = param_f32(params, "light_intensity", 1.0);
+        let ambient = param_f32(params, "ambient", 0.25);
+        let background = param_color(params, "background", [0.9, 0.88, 0.84]);
+        let frame = FrameUniform {
+            clip_from_world: (proj * view).to_cols_array_2d(),
+            view_from_world: view.to_cols_array_2d(),
+            light_dir_view: [light_view.x, light_view.y, light_view.z, 0.0],
+            light_color: [intensity, intensity, intensity, 0.0],
+            ambient: [ambient, ambient, ambient, 0.0],
+            background: [background[0], background[1], background[2], 1.0],
+            depth: [camera.zfar, camera.znear, 0.0, 0.0],
+        };
+        let frame_buffer = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("scene frame"),
+                contents: bytemuck::bytes_of(&frame),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let frame_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene frame"),
+            layout: &self.frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame_buffer.as_entire_binding(),
+            }],
+        });
+        let pipeline = self.pipeline(ctx, shader, entry, &writes)?.clone();
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = targets
+            .iter()
+            .map(|t| {
+                t.map(|(view, _, clear)| wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: clear[0],
+                            g: clear[1],
+                            b: clear[2],
+                            a: clear[3],
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(entry),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: zbuffer,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &frame_group, &[]);
+        for mesh in &self.meshes {
+            pass.set_bind_group(1, &mesh.bind_group, &[]);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.count, 0, 0..1);
+        }
+        Ok(())
+    }
+
+    /// Clear values of the scene's outputs: the background colour, far depth, zero elsewhere.
+    pub fn clear_value(&self, output: &str, params: &BTreeMap<String, ParamValue>) -> [f64; 4] {
+        match output {
+            "color" => {
+                let b = param_color(params, "background", [0.9, 0.88, 0.84]);
+                [f64::from(b[0]), f64::from(b[1]), f64::from(b[2]), 1.0]
+            }
+            "depth" => {
+                let far = f64::from(self.camera.zfar);
+                [far, far, far, far]
+            }
+            _ => [0.0; 4],
+        }
+    }
+}

@@ -1,0 +1,112 @@
+//! Scenes: glTF 2.0 import ([`load`]), the project's own scene generator ([`generate`]) and the
+//! scene pass that fills the G-buffer and control maps ([`gpu`]).
+
+pub mod generate;
+mod gltf_import;
+pub mod gpu;
+
+pub use gltf_import::{SceneError, load, load_from_bytes};
+
+use glam::{Mat4, Vec3};
+
+/// The four signed control maps of thesis Table 6.1, in G-buffer order.
+pub const CONTROL_ATTRIBUTES: [&str; 4] = [
+    "_CTRL_PIGMENT",
+    "_CTRL_SUBSTRATE",
+    "_CTRL_EDGE",
+    "_CTRL_ABSTRACTION",
+];
+
+/// Vertex layout of the scene pass (96 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub uv: [f32; 2],
+    /// pigment, substrate, edge, abstraction control values (rgba each).
+    pub control: [[f32; 4]; 4],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    pub name: String,
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub material: Option<usize>,
+    pub world_from_mesh: Mat4,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// Linear RGBA.
+    pub base_color: [f32; 4],
+    /// Index into [`Scene::textures`].
+    pub base_color_texture: Option<usize>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            name: "default".to_string(),
+            base_color: [0.8, 0.8, 0.8, 1.0],
+            base_color_texture: None,
+        }
+    }
+}
+
+/// An 8-bit sRGB texture as stored in the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Texture {
+    pub width: u32,
+    pub height: u32,
+    pub rgba8: Vec<u8>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    pub world_from_camera: Mat4,
+    /// Vertical field of view in radians.
+    pub yfov: f32,
+    pub znear: f32,
+    pub zfar: f32,
+}
+
+impl Camera {
+    /// A camera that frames the bounds from the front, slightly above and to the right.
+    pub fn framing(min: Vec3, max: Vec3) -> Camera {
+        let center = (min + max) * 0.5;
+        let radius = ((max - min).length() * 0.5).max(1e-3);
+        let yfov = 40f32.to_radians();
+        let distance = radius / (yfov * 0.5).sin() * 1.05;
+        let dir = Vec3::new(0.45, 0.45, 1.0).normalize();
+        let eye = center + dir * distance;
+        let view = Mat4::look_at_rh(eye, center, Vec3::Y);
+        Camera {
+            world_from_camera: view.inverse(),
+            yfov,
+            znear: (distance - radius * 1.5).max(distance * 0.01),
+            zfar: distance + radius * 2.0,
+        }
+    }
+
+    pub fn view(&self) -> Mat4 {
+        self.world_from_camera.inverse()
+    }
+
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.yfov, aspect.max(1e-6), self.znear, self.zfar)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    pub meshes: Vec<Mesh>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub camera: Camera,
+    /// Whether the camera came from the file (else it frames the bounds).
+    pub camera_from_file: bool,
+    pub bounds: (Vec3, Vec3),
+}

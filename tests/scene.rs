@@ -1,0 +1,186 @@
+//! The scene: the shipped asset is the generator's output, the importer refuses broken files
+//! with a message, and the scene pass fills depth, normals and the control maps.
+
+mod common;
+
+use atelier::graph::SocketRef;
+use atelier::render::{RenderRequest, Renderer};
+use atelier::scene::{generate, load_from_bytes};
+use serde_json::Value;
+use std::path::Path;
+
+fn generated() -> Value {
+    serde_json::from_str(&generate::still_life_gltf()).unwrap()
+}
+
+fn import_error(doc: &Value) -> String {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    match load_from_bytes(&bytes, Path::new("/nonexistent"), "broken.gltf") {
+        Ok(_) => panic!("a broken file loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn shipped_scene_is_the_generators_output() {
+    let shipped =
+        std::fs::read_to_string(common::root().join("assets/scenes/still_life.gltf")).unwrap();
+    assert!(
+        shipped == generate::still_life_gltf(),
+        "assets/scenes/still_life.gltf is stale: run `cargo run --example generate_assets`"
+    );
+}
+
+#[test]
+fn generated_scene_imports_with_controls_and_camera() {
+    let bytes = generate::still_life_gltf();
+    let scene = load_from_bytes(bytes.as_bytes(), Path::new("."), "still_life.gltf").unwrap();
+    assert_eq!(scene.meshes.len(), 4);
+    assert!(scene.camera_from_file);
+    let sphere = scene.meshes.iter().find(|m| m.name == "sphere").unwrap();
+    assert!(
+        sphere.vertices.iter().any(|v| v.control[2][0] > 0.5),
+        "edge control painted"
+    );
+    let table = scene.meshes.iter().find(|m| m.name == "table").unwrap();
+    assert!(
+        table.vertices.iter().all(|v| v.control == [[0.0; 4]; 4]),
+        "absent controls are zero"
+    );
+}
+
+#[test]
+fn missing_normals_are_computed() {
+    let mut doc = generated();
+    doc["meshes"][1]["primitives"][0]["attributes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("NORMAL");
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let scene = load_from_bytes(&bytes, Path::new("."), "n.gltf").unwrap();
+    let sphere = scene.meshes.iter().find(|m| m.name == "sphere").unwrap();
+    for v in &sphere.vertices {
+        let n = glam::Vec3::from(v.normal);
+        assert!((n.length() - 1.0).abs() < 1e-3, "normal {n:?}");
+    }
+    // On a sphere at the origin the computed normal points along the position.
+    let v = &sphere.vertices[sphere.vertices.len() / 2];
+    let dot = glam::Vec3::from(v.normal).dot(glam::Vec3::from(v.position).normalize());
+    assert!(dot > 0.95, "dot {dot}");
+}
+
+#[test]
+fn broken_files_are_refused_with_a_message() {
+    assert!(
+        load_from_bytes(
+            b"{\"asset\": {\"version\": \"2.0\"",
+            Path::new("."),
+            "cut.gltf"
+        )
+        .unwrap_err()
+        .to_string()
+        .starts_with("cut.gltf: not a valid glTF 2.0 file")
+    );
+
+    let mut doc = generated();
+    let count = doc["accessors"][0]["count"].as_u64().unwrap();
+    doc["accessors"][0]["count"] = Value::from(count * 100);
+    let e = import_error(&doc);
+    assert!(e.contains("runs past buffer view"), "{e}");
+
+    let mut doc = generated();
+    doc["accessors"][0]["count"] = Value::from(1u64 << 40);
+    assert!(
+        import_error(&doc).contains("absurd"),
+        "{}",
+        import_error(&doc)
+    );
+
+    let mut doc = generated();
+    doc["buffers"][0]["uri"] = Value::from("missing.bin");
+    let e = import_error(&doc);
+    assert!(e.starts_with("broken.gltf: buffer 0: cannot read"), "{e}");
+
+    let mut doc = generated();
+    doc["buffers"][0]["uri"] = Value::from("../../../etc/passwd");
+    let e = import_error(&doc);
+    assert!(e.contains("escapes"), "{e}");
+
+    let mut doc = generated();
+    doc["buffers"][0]["byteLength"] = Value::from(10_000_000u64);
+    let e = import_error(&doc);
+    assert!(e.contains("declares 10000000 bytes"), "{e}");
+}
+
+#[test]
+fn out_of_range_indices_are_refused() {
+    // Rewrite the first index of the table to point past its vertices.
+    let mut doc = generated();
+    let acc = doc["meshes"][0]["primitives"][0]["indices"]
+        .as_u64()
+        .unwrap() as usize;
+    let view = doc["accessors"][acc]["bufferView"].as_u64().unwrap() as usize;
+    let offset = doc["bufferViews"][view]["byteOffset"].as_u64().unwrap() as usize;
+    use base64::Engine;
+    let uri = doc["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let (head, payload) = uri.split_once(";base64,").unwrap();
+    let mut bin = base64::engine::general_purpose::STANDARD
+        .decode(payload)
+        .unwrap();
+    bin[offset..offset + 2].copy_from_slice(&60000u16.to_le_bytes());
+    doc["buffers"][0]["uri"] = Value::from(format!(
+        "{head};base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    ));
+    let e = import_error(&doc);
+    assert!(
+        e.contains("index 60000 is out of range (24 vertices)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn scene_pass_fills_depth_normals_and_control_maps() {
+    let project = common::project();
+    let graph = project.load_graph("graphs/framework.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let mut at = |target: &str| {
+        let request = RenderRequest {
+            width: 128,
+            height: 96,
+            target: Some(SocketRef::parse(target).unwrap()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &graph, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0, "{target}");
+        r.image
+    };
+    let mask = at("scene.specular");
+    let depth = at("scene.depth");
+    let normals = at("scene.normals");
+    let edge = at("scene.edge_ctrl");
+    let covered: Vec<(u32, u32)> = (0..96)
+        .flat_map(|y| (0..128).map(move |x| (x, y)))
+        .filter(|&(x, y)| mask.pixel(x, y)[3] > 0.5)
+        .collect();
+    assert!(covered.len() > 128 * 96 / 4, "objects cover the frame");
+    let far = depth.pixel(0, 0)[0];
+    for &(x, y) in &covered {
+        let d = depth.pixel(x, y)[0];
+        assert!(
+            d > 0.0 && d < far,
+            "depth {d} at ({x},{y}) must be in front of far {far}"
+        );
+        let n = normals.pixel(x, y);
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        assert!((len - 1.0).abs() < 0.01, "normal length {len}");
+    }
+    // Background: zero controls.
+    assert_eq!(edge.pixel(0, 0), [0.0, 0.0, 0.0, 0.0]);
+    // The sphere's edge intensity (painted as its height, -1 to 1) reaches high values and
+    // stays signed below its equator: control maps are signed targets.
+    let max = edge.data.chunks(4).map(|p| p[0]).fold(f32::MIN, f32::max);
+    let min = edge.data.chunks(4).map(|p| p[0]).fold(f32::MAX, f32::min);
+    assert!(max > 0.7, "max edge intensity {max}");
+    assert!(min < -0.3, "min edge intensity {min}");
+}
