@@ -25,5 +25,6 @@ pub mod image_io;
 pub mod preset;
 pub mod project;
 pub mod registry;
+pub mod reload;
 pub mod render;
 pub mod scene;

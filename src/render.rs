@@ -110,6 +110,13 @@ impl Renderer {
         }
     }
 
+    /// Drops uploaded scenes and images so the next render reads them from disk again
+    /// (hot reload of assets; a scene's textures are separate files its cache cannot see).
+    pub fn invalidate_assets(&mut self) {
+        self.scenes.clear();
+        self.images.clear();
+    }
+
     pub fn compile(
         &self,
         project: &Project,

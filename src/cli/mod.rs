@@ -1,5 +1,5 @@
-//! The `atelier` command line: `render`, `check`, `compare` and `ci` (more verbs arrive with
-//! the editor, bench and watch). Every failure prints what, where and why, and exits non-zero.
+//! The `atelier` command line: `render`, `check`, `watch`, `compare` and `ci` (more verbs
+//! arrive with the editor and bench). Every failure prints what, where and why, and exits non-zero.
 
 use crate::compile::{self, Tier};
 use crate::graph::SocketRef;
@@ -58,6 +58,25 @@ pub enum Command {
         #[arg(long, default_value = "final")]
         quality: Tier,
     },
+    /// Render a graph, then re-render on every change of its shaders, node kinds, graph or
+    /// assets, printing one line per reload (or the error; the last good version keeps
+    /// rendering).
+    Watch {
+        graph: PathBuf,
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+        #[arg(long, value_parser = SocketRef::parse)]
+        target: Option<SocketRef>,
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        #[arg(long, default_value = "final")]
+        quality: Tier,
+        /// Stop after this many reloads (for scripts and tests); default: until interrupted.
+        #[arg(long)]
+        max_reloads: Option<u64>,
+    },
     /// Compare a test image with a reference: FLIP mean and 99th percentile, PSNR. Exit 0
     /// within the thresholds, 1 over them, 2 on bad input.
     Compare {
@@ -97,6 +116,100 @@ impl From<String> for Failure {
 
 fn bad_input(message: String) -> Failure {
     Failure { code: 2, message }
+}
+
+fn watch_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, Failure> {
+    let Command::Watch {
+        graph,
+        output,
+        target,
+        scene,
+        size,
+        quality,
+        max_reloads,
+    } = cmd
+    else {
+        return Err("internal: not a watch command".to_string().into());
+    };
+    crate::image_io::check_output_path(output).map_err(|e| e.to_string())?;
+    if !graph.exists() {
+        return Err(format!("{}: graph file does not exist", graph.display()).into());
+    }
+    let root = match cli_project {
+        Some(p) => p.clone(),
+        None => Project::discover(graph)?.root,
+    };
+    let mut session = crate::reload::LiveSession::open(&root, graph, scene.clone())?;
+    let request = RenderRequest {
+        width: size.0,
+        height: size.1,
+        tier: *quality,
+        target: target.clone(),
+        scene: session.scene.clone(),
+        ..Default::default()
+    };
+    let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;
+    let render_once = |session: &crate::reload::LiveSession,
+                       renderer: &mut Renderer|
+     -> Result<f64, String> {
+        let start = std::time::Instant::now();
+        let r = renderer
+            .render(&session.project, &session.graph, &request)
+            .map_err(|e| e.to_string())?;
+        crate::image_io::write_image(output, &r.image, r.socket_type).map_err(|e| e.to_string())?;
+        Ok(start.elapsed().as_secs_f64() * 1e3)
+    };
+    for e in &session.project.registry.errors {
+        println!("error: {e}");
+    }
+    match render_once(&session, &mut renderer) {
+        Ok(ms) => println!(
+            "rendered {} in {ms:.1} ms → {}",
+            graph.display(),
+            output.display()
+        ),
+        Err(e) => println!("error: {e}"),
+    }
+    println!(
+        "watching {} on {} (Ctrl+C to stop)",
+        root.display(),
+        renderer.ctx.adapter_name()
+    );
+    let mut reloads = 0u64;
+    while max_reloads.is_none_or(|m| reloads < m) {
+        let changed = session.wait(std::time::Duration::from_secs(3600))?;
+        if changed.is_empty() {
+            continue;
+        }
+        let start = std::time::Instant::now();
+        let report = session.apply(&changed, &mut renderer);
+        reloads += 1;
+        for e in &report.errors {
+            for (i, line) in e.lines().enumerate() {
+                if i == 0 {
+                    println!("error: {line} (keeping the last good version)");
+                } else {
+                    println!("{line}");
+                }
+            }
+        }
+        let summary = report.summary(&session.project.root);
+        if report.needs_render() {
+            match render_once(&session, &mut renderer) {
+                Ok(ms) => println!(
+                    "reload: {summary}; rendered in {ms:.1} ms ({:.1} ms since the change was seen) → {}",
+                    start.elapsed().as_secs_f64() * 1e3,
+                    output.display()
+                ),
+                Err(e) => {
+                    println!("reload: {summary}; render failed, keeping the previous image: {e}")
+                }
+            }
+        } else {
+            println!("reload: {summary}");
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn compare_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
@@ -397,6 +510,7 @@ pub fn main() -> ExitCode {
         c @ Command::Check { .. } => check(&cli.project, c)
             .map(|()| ExitCode::SUCCESS)
             .map_err(Failure::from),
+        c @ Command::Watch { .. } => watch_cmd(&cli.project, c),
         c @ Command::Compare { .. } => compare_cmd(c),
         c @ Command::Ci { .. } => ci_cmd(c),
     };

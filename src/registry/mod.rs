@@ -42,6 +42,8 @@ pub struct NodeKind {
     pub desc: Descriptor,
     /// Descriptor file, relative to the project.
     pub file: PathBuf,
+    /// Absolute path of the descriptor (hot reload maps file changes to kinds with it).
+    pub source: PathBuf,
     /// Composed WGSL for shader kinds (and for the scene kind, its rasterization shader).
     pub shader: Option<Arc<KindShader>>,
     /// `desc.identity`, parsed once.
@@ -59,6 +61,19 @@ pub struct KindShader {
 pub struct Registry {
     pub kinds: BTreeMap<String, NodeKind>,
     /// Kinds that failed, with why; the rest of the registry still works.
+    pub errors: Vec<RegistryError>,
+    root: PathBuf,
+    library: Option<ShaderLibrary>,
+    /// `errors`, by the file they belong to (a descriptor, or `shaders/lib` for the library).
+    file_errors: BTreeMap<PathBuf, Vec<RegistryError>>,
+}
+
+/// What [`Registry::reload`] did.
+#[derive(Debug, Clone, Default)]
+pub struct RegistryReload {
+    /// Kinds whose new version replaced the old one.
+    pub reloaded: Vec<String>,
+    /// Problems of the files this reload looked at; their kinds keep the last good version.
     pub errors: Vec<RegistryError>,
 }
 
@@ -249,43 +264,173 @@ fn check_descriptor(desc: &Descriptor) -> Vec<String> {
 impl Registry {
     /// Loads every kind under `root/nodes` with shaders from `root/shaders`.
     pub fn load(root: &Path) -> Registry {
-        let mut registry = Registry::default();
-        let shaders_dir = root.join("shaders");
-        let mut library = match ShaderLibrary::load(&shaders_dir) {
-            Ok(lib) => lib,
-            Err(diags) => {
-                registry
-                    .errors
-                    .extend(diags.into_iter().map(RegistryError::Shader));
-                ShaderLibrary::empty(&shaders_dir)
-            }
+        let mut registry = Registry {
+            root: root.to_path_buf(),
+            ..Registry::default()
         };
+        registry.load_library();
         let mut files = Vec::new();
         collect_files(&root.join("nodes"), "ron", &mut files);
         for file in files {
-            match load_kind(root, &shaders_dir, &mut library, &file) {
-                Ok(kind) => {
-                    if let Some(existing) = registry.kinds.get(&kind.desc.name) {
-                        registry.errors.push(RegistryError::Descriptor {
-                            file: shown(root, &file),
-                            message: format!(
-                                "kind `{}` is already defined by {}",
-                                kind.desc.name,
-                                existing.file.display()
-                            ),
-                        });
-                    } else {
-                        registry.kinds.insert(kind.desc.name.clone(), kind);
-                    }
-                }
-                Err(mut errs) => registry.errors.append(&mut errs),
-            }
+            registry.load_descriptor(&file);
         }
+        registry.collect_errors();
         registry
     }
 
     pub fn get(&self, kind: &str) -> Option<&NodeKind> {
         self.kinds.get(kind)
+    }
+
+    fn lib_key(&self) -> PathBuf {
+        self.root.join("shaders").join("lib")
+    }
+
+    /// (Re)builds the shader library; on failure the previous one stays.
+    fn load_library(&mut self) -> bool {
+        let shaders_dir = self.root.join("shaders");
+        let key = self.lib_key();
+        match ShaderLibrary::load(&shaders_dir) {
+            Ok(lib) => {
+                self.library = Some(lib);
+                self.file_errors.remove(&key);
+                true
+            }
+            Err(diags) => {
+                if self.library.is_none() {
+                    self.library = Some(ShaderLibrary::empty(&shaders_dir));
+                }
+                self.file_errors
+                    .insert(key, diags.into_iter().map(RegistryError::Shader).collect());
+                false
+            }
+        }
+    }
+
+    /// Loads one descriptor; its kind replaces the previous version only on success.
+    fn load_descriptor(&mut self, file: &Path) -> Option<String> {
+        let root = self.root.clone();
+        let shaders_dir = root.join("shaders");
+        let library = self.library.as_mut()?;
+        let result = if file.is_file() {
+            load_kind(&root, &shaders_dir, library, file)
+        } else {
+            Err(vec![RegistryError::Descriptor {
+                file: shown(&root, file),
+                message: "the descriptor was deleted; its kind keeps its last good version"
+                    .to_string(),
+            }])
+        };
+        match result {
+            Ok(kind) => {
+                if let Some(existing) = self.kinds.get(&kind.desc.name).filter(|k| k.source != file)
+                {
+                    let message = format!(
+                        "kind `{}` is already defined by {}",
+                        kind.desc.name,
+                        existing.file.display()
+                    );
+                    self.file_errors.insert(
+                        file.to_path_buf(),
+                        vec![RegistryError::Descriptor {
+                            file: shown(&root, file),
+                            message,
+                        }],
+                    );
+                    return None;
+                }
+                // A renamed kind: the file's previous kind goes.
+                self.kinds
+                    .retain(|name, k| k.source != file || *name == kind.desc.name);
+                self.file_errors.remove(file);
+                let name = kind.desc.name.clone();
+                self.kinds.insert(name.clone(), kind);
+                Some(name)
+            }
+            Err(errs) => {
+                self.file_errors.insert(file.to_path_buf(), errs);
+                None
+            }
+        }
+    }
+
+    fn collect_errors(&mut self) {
+        self.errors = self.file_errors.values().flatten().cloned().collect();
+    }
+
+    /// Applies file changes with exact invalidation: a `shaders/lib` module rebuilds the
+    /// library and only the kinds that import it (directly or not); a kind's WGSL reloads the
+    /// kinds using it; a descriptor reloads its kind. Files in error are retried. A new
+    /// version replaces the old one only when it parses, validates and composes.
+    pub fn reload(&mut self, changed: &[PathBuf]) -> RegistryReload {
+        let lib = self.lib_key();
+        let shaders = self.root.join("shaders");
+        let nodes = self.root.join("nodes");
+        let mut descriptors: Vec<PathBuf> = Vec::new();
+        let mut touched: Vec<PathBuf> = Vec::new();
+        let add = |d: &mut Vec<PathBuf>, p: PathBuf| {
+            if !d.contains(&p) {
+                d.push(p);
+            }
+        };
+        let lib_changes: Vec<&PathBuf> = changed.iter().filter(|p| p.starts_with(&lib)).collect();
+        if !lib_changes.is_empty() {
+            touched.push(lib.clone());
+            if self.load_library() {
+                for k in self.kinds.values() {
+                    let uses = k
+                        .shader
+                        .as_ref()
+                        .is_some_and(|s| lib_changes.iter().any(|c| s.composed.files.contains(*c)));
+                    if uses {
+                        add(&mut descriptors, k.source.clone());
+                    }
+                }
+            }
+        }
+        for path in changed {
+            if path.starts_with(&lib) {
+                continue;
+            }
+            if path.starts_with(&shaders) {
+                for k in self.kinds.values() {
+                    if k.shader.as_ref().is_some_and(|s| &s.file == path) {
+                        add(&mut descriptors, k.source.clone());
+                    }
+                }
+                // A kind in error may be waiting for this file.
+                for file in self.file_errors.keys() {
+                    if file.starts_with(&nodes) {
+                        add(&mut descriptors, file.clone());
+                    }
+                }
+            } else if path.starts_with(&nodes) && path.extension().is_some_and(|e| e == "ron") {
+                add(&mut descriptors, path.clone());
+            }
+        }
+        if !lib_changes.is_empty() {
+            for file in self.file_errors.keys() {
+                if file.starts_with(&nodes) {
+                    add(&mut descriptors, file.clone());
+                }
+            }
+        }
+        let mut report = RegistryReload::default();
+        for file in &descriptors {
+            if let Some(name) = self.load_descriptor(file) {
+                report.reloaded.push(name);
+            }
+            touched.push(file.clone());
+        }
+        for t in &touched {
+            if let Some(errs) = self.file_errors.get(t) {
+                report.errors.extend(errs.iter().cloned());
+            }
+        }
+        report.reloaded.sort();
+        report.reloaded.dedup();
+        self.collect_errors();
+        report
     }
 }
 
@@ -363,6 +508,7 @@ pub fn load_kind(
     Ok(NodeKind {
         desc,
         file: PathBuf::from(file_shown),
+        source: file.to_path_buf(),
         shader,
         identity,
     })

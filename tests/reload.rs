@@ -1,0 +1,307 @@
+//! Hot reload: exact invalidation, last good wins, saves by rename, edit storms, `atelier
+//! watch`. Each test works on a temporary copy of the project's folders.
+
+mod common;
+
+use atelier::reload::{LiveSession, ReloadReport};
+use atelier::render::{RenderRequest, Renderer};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+fn session(dir: &Path, graph: &str) -> LiveSession {
+    LiveSession::open(dir, &dir.join(graph), None).unwrap()
+}
+
+/// Waits until a change to `path` is seen (plus whatever arrives with it), then applies it.
+fn reload_after(session: &mut LiveSession, renderer: &mut Renderer, path: &Path) -> ReloadReport {
+    let path = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut changed: Vec<PathBuf> = Vec::new();
+    while !changed.contains(&path) {
+        assert!(
+            Instant::now() < deadline,
+            "no change of {} seen (saw {changed:?})",
+            path.display()
+        );
+        changed.extend(session.wait(Duration::from_millis(200)).unwrap());
+    }
+    // Let the rest of the burst arrive.
+    loop {
+        let more = session.wait(Duration::from_millis(300)).unwrap();
+        if more.is_empty() {
+            break;
+        }
+        changed.extend(more);
+    }
+    changed.sort();
+    changed.dedup();
+    session.apply(&changed, renderer)
+}
+
+fn render(session: &LiveSession, renderer: &mut Renderer) -> Vec<f32> {
+    let request = RenderRequest {
+        width: 64,
+        height: 36,
+        ..Default::default()
+    };
+    renderer
+        .render(&session.project, &session.graph, &request)
+        .unwrap()
+        .image
+        .data
+}
+
+const SCREEN: &str = "combined = 1.0 - (1.0 - a.rgb) * (1.0 - b.rgb);";
+
+#[test]
+fn shader_change_error_and_recovery() {
+    let dir = common::temp_project();
+    let mut s = session(dir.path(), "graphs/soft_glow.ron");
+    let mut renderer = Renderer::new_headless().unwrap();
+    let before = render(&s, &mut renderer);
+    let shader = dir.path().join("shaders/util/blend.wgsl");
+    let original = std::fs::read_to_string(&shader).unwrap();
+    assert!(original.contains(SCREEN));
+
+    // 1. A change: the output changes.
+    std::fs::write(
+        &shader,
+        original.replace(SCREEN, "combined = vec3<f32>(1.0, 0.0, 0.0);"),
+    )
+    .unwrap();
+    let r = reload_after(&mut s, &mut renderer, &shader);
+    assert_eq!(r.kinds, ["blend"]);
+    assert!(r.errors.is_empty(), "{:?}", r.errors);
+    let changed = render(&s, &mut renderer);
+    assert_ne!(changed, before, "the new shader must change the render");
+
+    // 2. A syntax error: reported with line:col, the last good version still renders.
+    let broken = original.replace(SCREEN, "combined = vec3<f32>(1.0, 0.0, 0.0)");
+    std::fs::write(&shader, &broken).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &shader);
+    assert!(r.kinds.is_empty());
+    assert_eq!(r.errors.len(), 1, "{:?}", r.errors);
+    assert!(
+        r.errors[0].starts_with("shaders/util/blend.wgsl:"),
+        "{}",
+        r.errors[0]
+    );
+    let loc: Vec<&str> = r.errors[0].splitn(4, ':').collect();
+    assert!(
+        loc[1].parse::<u32>().is_ok() && loc[2].parse::<u32>().is_ok(),
+        "{}",
+        r.errors[0]
+    );
+    assert_eq!(
+        render(&s, &mut renderer),
+        changed,
+        "the last good shader keeps rendering"
+    );
+    assert!(!s.project.registry.errors.is_empty());
+
+    // 3. Fixed: recovers without a restart, and the error clears.
+    std::fs::write(&shader, &original).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &shader);
+    assert_eq!(r.kinds, ["blend"]);
+    assert!(
+        s.project.registry.errors.is_empty(),
+        "{:?}",
+        s.project.registry.errors
+    );
+    assert_eq!(render(&s, &mut renderer), before);
+}
+
+#[test]
+fn save_by_rename_triggers_a_reload() {
+    let dir = common::temp_project();
+    let mut s = session(dir.path(), "graphs/soft_glow.ron");
+    let mut renderer = Renderer::new_headless().unwrap();
+    let shader = dir.path().join("shaders/util/blend.wgsl");
+    let original = std::fs::read_to_string(&shader).unwrap();
+    // What vim (backupcopy=no), JetBrains and Sublime do: write beside, rename over.
+    let tmp = dir.path().join("shaders/util/blend.wgsl.swp-like-tmp");
+    std::fs::write(&tmp, original.replace(SCREEN, "combined = a.rgb * 0.5;")).unwrap();
+    std::fs::rename(&tmp, &shader).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &shader);
+    assert_eq!(r.kinds, ["blend"], "{r:?}");
+}
+
+#[test]
+fn library_change_reloads_exactly_the_importers() {
+    let dir = common::temp_project();
+    let mut s = session(dir.path(), "graphs/soft_glow.ron");
+    let mut renderer = Renderer::new_headless().unwrap();
+    // Only gaussian_blur imports atelier::frame.
+    let frame = dir.path().join("shaders/lib/frame.wgsl");
+    let text = std::fs::read_to_string(&frame).unwrap();
+    std::fs::write(&frame, format!("{text}\n// touched\n")).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &frame);
+    assert_eq!(r.kinds, ["gaussian_blur"]);
+    // atelier::sampling is imported by three kinds; atelier::color by the scene only.
+    let sampling = dir.path().join("shaders/lib/sampling.wgsl");
+    let text = std::fs::read_to_string(&sampling).unwrap();
+    std::fs::write(&sampling, format!("{text}\n// touched\n")).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &sampling);
+    assert_eq!(r.kinds, ["blend", "channel_swizzle", "gaussian_blur"]);
+    let color = dir.path().join("shaders/lib/color.wgsl");
+    let text = std::fs::read_to_string(&color).unwrap();
+    std::fs::write(&color, format!("{text}\n// touched\n")).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &color);
+    assert_eq!(r.kinds, ["scene"]);
+}
+
+#[test]
+fn descriptor_graph_and_asset_changes() {
+    let dir = common::temp_project();
+    let mut s = session(dir.path(), "graphs/soft_glow.ron");
+    let mut renderer = Renderer::new_headless().unwrap();
+    // A descriptor: the kind reloads with its new default.
+    let desc = dir.path().join("nodes/util/gaussian_blur.ron");
+    let text = std::fs::read_to_string(&desc).unwrap();
+    std::fs::write(
+        &desc,
+        text.replace(
+            "default: 2.0, range: (0.0, 32.0)",
+            "default: 3.0, range: (0.0, 32.0)",
+        ),
+    )
+    .unwrap();
+    let r = reload_after(&mut s, &mut renderer, &desc);
+    assert_eq!(r.kinds, ["gaussian_blur"]);
+    let sigma = &s.project.registry.get("gaussian_blur").unwrap().desc.params[0].default;
+    assert_eq!(*sigma, atelier::graph::ParamValue::Number(3.0));
+
+    // The graph: reloaded; with unsaved edits, a conflict instead; a cycle keeps the last good.
+    let graph = dir.path().join("graphs/soft_glow.ron");
+    let text = std::fs::read_to_string(&graph).unwrap();
+    std::fs::write(&graph, text.replace("\"mode\": 2", "\"mode\": 1")).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &graph);
+    assert!(r.graph, "{r:?}");
+    s.unsaved_edits = true;
+    std::fs::write(&graph, &text).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &graph);
+    assert!(r.graph_conflict && !r.graph, "{r:?}");
+    s.unsaved_edits = false;
+    let cyclic = text.replace(
+        "(\"scene.color\", \"blur.color\"),",
+        "(\"glow.color\", \"blur.color\"),",
+    );
+    std::fs::write(&graph, cyclic).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &graph);
+    assert!(!r.graph);
+    assert!(
+        r.errors[0].contains("cycle in the graph: blur → glow → blur"),
+        "{:?}",
+        r.errors
+    );
+
+    // An asset: listed, and the scene re-uploads on the next render.
+    let scene = dir.path().join("assets/scenes/still_life.gltf");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&scene, text.replace("[0.85,\n", "[0.2,\n")).unwrap();
+    let r = reload_after(&mut s, &mut renderer, &scene);
+    assert!(
+        r.assets.iter().any(|p| p.ends_with("still_life.gltf")),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn a_burst_of_writes_ends_in_the_final_state() {
+    let dir = common::temp_project();
+    let mut s = session(dir.path(), "graphs/soft_glow.ron");
+    let mut renderer = Renderer::new_headless().unwrap();
+    let shader = dir.path().join("shaders/util/blend.wgsl");
+    let original = std::fs::read_to_string(&shader).unwrap();
+    for i in 0..200 {
+        let version = original.replace(
+            SCREEN,
+            &format!("combined = a.rgb * {:.3};", i as f32 / 200.0),
+        );
+        if i % 3 == 0 {
+            // A partial write, as an editor flushing in pieces would leave.
+            std::fs::write(&shader, &version[..version.len() / 2]).unwrap();
+        } else if i % 7 == 0 {
+            std::fs::write(&shader, "").unwrap();
+        } else if i % 11 == 0 {
+            let _ = std::fs::remove_file(&shader);
+        } else {
+            std::fs::write(&shader, &version).unwrap();
+        }
+    }
+    let last = original.replace(SCREEN, "combined = vec3<f32>(0.25, 0.5, 0.75);");
+    std::fs::write(&shader, &last).unwrap();
+    reload_after(&mut s, &mut renderer, &shader);
+    assert!(
+        s.project.registry.errors.is_empty(),
+        "{:?}",
+        s.project.registry.errors
+    );
+    let live = render(&s, &mut renderer);
+    // The same files loaded from scratch render the same image.
+    let fresh = session(dir.path(), "graphs/soft_glow.ron");
+    let mut r2 = Renderer::new_headless().unwrap();
+    assert_eq!(live, render(&fresh, &mut r2));
+}
+
+#[test]
+fn atelier_watch_prints_one_line_per_reload() {
+    let dir = common::temp_project();
+    let out = dir.path().join("out.png");
+    let graph = dir.path().join("graphs/soft_glow.ron");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_atelier"))
+        .args([
+            "watch",
+            graph.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "64x36",
+            "--max-reloads",
+            "2",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !out.exists() {
+        assert!(Instant::now() < deadline, "no first render");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let shader = dir.path().join("shaders/util/blend.wgsl");
+    let original = std::fs::read_to_string(&shader).unwrap();
+    std::fs::write(&shader, original.replace(SCREEN, "combined = a.rgb")).unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    std::fs::write(&shader, &original).unwrap();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("atelier watch did not stop after two reloads");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let output = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        stdout.contains("error: shaders/util/blend.wgsl:"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("(keeping the last good version)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("reload: shaders/util/blend.wgsl: kinds [blend]; rendered in"),
+        "{stdout}"
+    );
+}
