@@ -305,3 +305,38 @@ fn atelier_watch_prints_one_line_per_reload() {
         "{stdout}"
     );
 }
+
+#[test]
+fn a_reloaded_descriptor_rechecks_the_graph() {
+    let dir = common::temp_project();
+    let mut s = session(dir.path(), "graphs/soft_glow.ron");
+    let mut renderer = Renderer::new_headless().unwrap();
+    // Renaming blend's `layer` input (descriptor and shader together) breaks the graph's link.
+    let desc = dir.path().join("nodes/util/blend.ron");
+    let shader = dir.path().join("shaders/util/blend.wgsl");
+    let d = std::fs::read_to_string(&desc).unwrap();
+    let w = std::fs::read_to_string(&shader).unwrap();
+    std::fs::write(
+        &shader,
+        w.replace("var layer:", "var top:")
+            .replace("(layer, uv)", "(top, uv)"),
+    )
+    .unwrap();
+    std::fs::write(
+        &desc,
+        d.replace(
+            "(name: \"layer\", type: Color)",
+            "(name: \"top\", type: Color)",
+        ),
+    )
+    .unwrap();
+    let r = reload_after(&mut s, &mut renderer, &desc);
+    assert_eq!(r.kinds, ["blend"], "{r:?}");
+    assert!(
+        r.errors
+            .iter()
+            .any(|e| e.contains("no longer compiles") && e.contains("`glow.layer`")),
+        "{:?}",
+        r.errors
+    );
+}

@@ -149,6 +149,29 @@ impl LiveSession {
             report
                 .errors
                 .extend(r.errors.iter().map(RegistryError::to_string));
+            // A kind that changed its sockets or parameters may no longer fit the graph.
+            let used = report
+                .kinds
+                .iter()
+                .any(|k| self.graph.graph.nodes.values().any(|n| &n.kind == k));
+            if used {
+                let check = crate::compile::compile(
+                    &self.graph.graph,
+                    &self.project.registry,
+                    &Default::default(),
+                );
+                if let Err(errors) = check {
+                    if !matches!(
+                        errors.0.as_slice(),
+                        [crate::compile::CompileError::NoOutput]
+                    ) {
+                        report.errors.push(format!(
+                            "{}: no longer compiles with the reloaded kind(s): {errors}",
+                            self.graph.path.display()
+                        ));
+                    }
+                }
+            }
         }
         for path in other {
             if path == self.graph.path {
