@@ -54,13 +54,48 @@ impl fmt::Display for ParamValue {
 #[serde(deny_unknown_fields)]
 pub struct Node {
     pub kind: String,
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        deserialize_with = "unique_keys"
+    )]
     pub params: BTreeMap<String, ParamValue>,
     #[serde(default)]
     pub pos: (f32, f32),
     /// A muted node passes its inputs through and runs no pass.
     #[serde(default, skip_serializing_if = "is_false")]
     pub muted: bool,
+}
+
+/// A map whose keys must be unique: serde's maps keep the last of duplicate keys silently,
+/// which would drop a node (and its links' meaning) without a word.
+fn unique_keys<'de, D, V>(d: D) -> Result<BTreeMap<String, V>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    V: Deserialize<'de>,
+{
+    struct Visit<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Visit<V> {
+        type Value = BTreeMap<String, V>;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a map with unique string keys")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some(key) = map.next_key::<String>()? {
+                if out.contains_key(&key) {
+                    return Err(serde::de::Error::custom(format!("duplicate key `{key}`")));
+                }
+                let value = map.next_value()?;
+                out.insert(key, value);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Visit(std::marker::PhantomData))
 }
 
 fn is_false(b: &bool) -> bool {
@@ -159,8 +194,13 @@ pub struct Graph {
     /// Default scene, relative to the graph file's folder; empty when the graph has none.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub scene: String,
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        deserialize_with = "unique_keys"
+    )]
     pub exposed: BTreeMap<String, Exposed>,
+    #[serde(deserialize_with = "unique_keys")]
     pub nodes: BTreeMap<String, Node>,
     #[serde(default)]
     pub links: Vec<Link>,

@@ -268,6 +268,35 @@ impl ShaderLibrary {
         path: &Path,
     ) -> Result<ComposedShader, ShaderDiagnostic> {
         let shown = relative(&self.root, path);
+        // naga_oil only reports imports whose items are used, so an import of a module that
+        // does not exist would pass silently: check every `#import` line.
+        for (i, line) in source.lines().enumerate() {
+            let Some(rest) = line.trim_start().strip_prefix("#import") else {
+                continue;
+            };
+            let rest = rest.trim();
+            let end = rest.find(['{', ' ', '\t']).unwrap_or(rest.len());
+            let path_text = rest[..end].trim_end_matches(':');
+            if path_text.is_empty() {
+                continue;
+            }
+            let known = self
+                .modules
+                .keys()
+                .any(|m| path_text == m || path_text.starts_with(&format!("{m}::")));
+            if !known {
+                let available: Vec<&String> = self.modules.keys().collect();
+                return Err(ShaderDiagnostic {
+                    file: shown,
+                    line: Some(i + 1),
+                    col: Some(line.find(path_text).map(|c| c + 1).unwrap_or(1)),
+                    source_line: Some(line.to_string()),
+                    message: format!(
+                        "import `{path_text}` names no module of shaders/lib (available: {available:?})"
+                    ),
+                });
+            }
+        }
         let mut imports = BTreeSet::new();
         self.import_closure(source, &mut imports);
         let mut files = BTreeSet::new();

@@ -1,0 +1,7 @@
+struct Params { amount: f32, };
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var color: texture_2d<f32>;
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(color, vec2<i32>(pos.xy), 0) * params.amount;
+}
