@@ -86,6 +86,8 @@ struct CachedScene {
 /// A GPU context with its caches (pipelines, textures, uploaded scenes), reused across frames.
 pub struct Renderer {
     pub ctx: Context,
+    /// Device losses this renderer recovered from (each: why), for front ends to show.
+    pub recoveries: Vec<String>,
     pub executor: Executor,
     scenes: HashMap<PathBuf, CachedScene>,
     images: HashMap<(PathBuf, u32, u32), (Option<SystemTime>, TargetImage)>,
@@ -104,6 +106,7 @@ impl Renderer {
         let executor = Executor::new(&ctx);
         Renderer {
             ctx,
+            recoveries: Vec::new(),
             executor,
             scenes: HashMap::new(),
             images: HashMap::new(),
@@ -131,6 +134,23 @@ impl Renderer {
         )
     }
 
+    /// After a device loss, opens a new device on the first adapter and drops every cache
+    /// built on the old one.
+    fn recover_if_lost(&mut self) -> Result<(), RenderError> {
+        if let Some(why) = self.ctx.lost() {
+            let ctx = Context::new_headless()?;
+            self.executor = Executor::new(&ctx);
+            self.ctx = ctx;
+            self.scenes.clear();
+            self.images.clear();
+            self.recoveries.push(format!(
+                "the GPU device was lost ({why}); recreated it on {}",
+                self.ctx.adapter_name()
+            ));
+        }
+        Ok(())
+    }
+
     /// Compiles, executes and reads back the first requested output.
     pub fn render(
         &mut self,
@@ -138,6 +158,7 @@ impl Renderer {
         graph: &LoadedGraph,
         request: &RenderRequest,
     ) -> Result<Rendered, RenderError> {
+        self.recover_if_lost()?;
         let limit = self.ctx.max_texture_side();
         if request.width > limit || request.height > limit {
             return Err(GpuError::TooLarge {
@@ -172,6 +193,7 @@ impl Renderer {
         request: &RenderRequest,
         plan: &Plan,
     ) -> Result<FrameStats, RenderError> {
+        self.recover_if_lost()?;
         let needs_scene = plan
             .passes
             .iter()

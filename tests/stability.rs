@@ -13,8 +13,10 @@ use atelier::render::{RenderRequest, Renderer};
 
 const SIZE: u32 = 16;
 
-/// (name, value per socket type) of the extreme inputs.
-fn input_configs() -> Vec<(&'static str, fn(SocketType) -> [f64; 4])> {
+/// An extreme input: its name and the value it gives each socket type.
+type InputConfig = (&'static str, fn(SocketType) -> [f64; 4]);
+
+fn input_configs() -> Vec<InputConfig> {
     vec![
         ("black", |_| [0.0; 4]),
         ("white", |_| [1.0; 4]),

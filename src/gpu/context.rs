@@ -44,6 +44,8 @@ pub struct Context {
     /// Whether per-pass GPU timestamps are available.
     pub timestamps: bool,
     uncaptured: Arc<Mutex<Vec<String>>>,
+    /// Set by wgpu's device-lost callback: why the device went away.
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 impl std::fmt::Debug for Context {
@@ -105,6 +107,13 @@ impl Context {
                 v.push(e.to_string());
             }
         }));
+        let lost = Arc::new(Mutex::new(None));
+        let lost_sink = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut l) = lost_sink.lock() {
+                *l = Some(format!("{reason:?}: {message}"));
+            }
+        });
         Ok(Context {
             instance,
             adapter,
@@ -113,6 +122,7 @@ impl Context {
             info,
             timestamps,
             uncaptured,
+            lost,
         })
     }
 
@@ -126,6 +136,11 @@ impl Context {
 
     pub fn max_texture_side(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
+    }
+
+    /// Why the device was lost, if it was (driver reset, GPU removed, `destroy`).
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().ok().and_then(|l| l.clone())
     }
 
     /// Errors reported outside any error scope since the last call.

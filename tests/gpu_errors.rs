@@ -1,0 +1,64 @@
+//! GPU failures are values: uncaptured wgpu errors never panic, and a lost device is reported
+//! and replaced.
+
+mod common;
+
+use atelier::render::{RenderRequest, Renderer};
+
+#[test]
+fn uncaptured_errors_are_collected_not_panics() {
+    let renderer = Renderer::new_headless().unwrap();
+    // An invalid texture outside any error scope: wgpu's default handler would panic.
+    let _ = renderer
+        .ctx
+        .device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some("invalid"),
+            size: wgpu::Extent3d {
+                width: 0,
+                height: 0,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+    let errors = renderer.ctx.take_uncaptured();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("invalid") || errors[0].to_lowercase().contains("dimension"),
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn a_lost_device_is_reported_and_recreated() {
+    let project = common::project();
+    let graph = project.load_graph("graphs/soft_glow.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let request = RenderRequest {
+        width: 64,
+        height: 36,
+        ..Default::default()
+    };
+    let before = renderer.render(&project, &graph, &request).unwrap().image;
+    // Destroying the device is the loss every adapter allows (drivers also lose devices on
+    // resets and GPU removal).
+    renderer.ctx.device.destroy();
+    let _ = renderer.ctx.wait();
+    assert!(
+        renderer.ctx.lost().is_some(),
+        "the device-lost callback ran"
+    );
+    let after = renderer.render(&project, &graph, &request).unwrap().image;
+    assert_eq!(renderer.recoveries.len(), 1, "{:?}", renderer.recoveries);
+    assert!(
+        renderer.recoveries[0].starts_with("the GPU device was lost"),
+        "{:?}",
+        renderer.recoveries
+    );
+    assert_eq!(before, after, "the new device renders the same image");
+}
