@@ -1,5 +1,5 @@
-//! The `atelier` command line: `render`, `check`, `watch`, `compare` and `ci` (more verbs
-//! arrive with the editor and bench). Every failure prints what, where and why, and exits non-zero.
+//! The `atelier` command line: `render`, `check`, `watch`, `bench`, `compare` and `ci` (`edit`
+//! arrives with the editor). Every failure prints what, where and why, and exits non-zero.
 
 use crate::compile::{self, Tier};
 use crate::graph::SocketRef;
@@ -76,6 +76,31 @@ pub enum Command {
         /// Stop after this many reloads (for scripts and tests); default: until interrupted.
         #[arg(long)]
         max_reloads: Option<u64>,
+    },
+    /// Measure a graph: frame and per-pass times, memory with and without target reuse, and
+    /// cost ratios; `--tradeoff` renders every quality tier and compares it with `reference`.
+    Bench {
+        graph: PathBuf,
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        #[arg(long, default_value = "final")]
+        quality: Tier,
+        #[arg(long, value_parser = SocketRef::parse)]
+        target: Option<SocketRef>,
+        /// Timed frames (after the warm-up).
+        #[arg(long, default_value_t = 20)]
+        frames: usize,
+        #[arg(long, default_value_t = 3)]
+        warmup: usize,
+        /// Render every tier, time it and compare it with `reference` (FLIP, PSNR).
+        #[arg(long)]
+        tradeoff: bool,
+        /// With --tradeoff: write tradeoff.md and tradeoff.csv here.
+        #[arg(short = 'o', long = "output")]
+        output: Option<PathBuf>,
+        /// Print JSON instead of Markdown.
+        #[arg(long)]
+        json: bool,
     },
     /// Compare a test image with a reference: FLIP mean and 99th percentile, PSNR. Exit 0
     /// within the thresholds, 1 over them, 2 on bad input.
@@ -208,6 +233,85 @@ fn watch_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, F
         } else {
             println!("reload: {summary}");
         }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, Failure> {
+    let Command::Bench {
+        graph,
+        size,
+        quality,
+        target,
+        frames,
+        warmup,
+        tradeoff,
+        output,
+        json,
+    } = cmd
+    else {
+        return Err("internal: not a bench command".to_string().into());
+    };
+    if *frames == 0 || *frames > 100_000 || *warmup > 100_000 {
+        return Err("--frames must be 1..=100000 and --warmup at most 100000"
+            .to_string()
+            .into());
+    }
+    let project = open_project(cli_project, graph)?;
+    let loaded = load(&project, graph)?;
+    let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;
+    if *tradeoff {
+        let results = crate::bench::tradeoff(
+            &mut renderer,
+            &project,
+            &loaded,
+            size.0,
+            size.1,
+            *warmup,
+            *frames,
+        )?;
+        let md = crate::bench::tradeoff_markdown(
+            &graph.display().to_string(),
+            &renderer.ctx.adapter_name(),
+            size.0,
+            size.1,
+            &results,
+        );
+        let csv = crate::bench::tradeoff_csv(&results);
+        if let Some(dir) = output {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("{}: cannot create folder: {e}", dir.display()))?;
+            for (name, text) in [("tradeoff.md", &md), ("tradeoff.csv", &csv)] {
+                crate::graph::write_atomically(&dir.join(name), text.as_bytes())
+                    .map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
+            }
+        }
+        if *json {
+            println!(
+                "{}",
+                serde_json::to_string(&results).map_err(|e| e.to_string())?
+            );
+        } else {
+            print!("{md}");
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let options = crate::bench::BenchOptions {
+        width: size.0,
+        height: size.1,
+        tier: *quality,
+        warmup: *warmup,
+        frames: *frames,
+        target: target.clone(),
+    };
+    let report = crate::bench::bench(&mut renderer, &project, &loaded, &options)?;
+    if *json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", report.markdown());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -511,6 +615,7 @@ pub fn main() -> ExitCode {
             .map(|()| ExitCode::SUCCESS)
             .map_err(Failure::from),
         c @ Command::Watch { .. } => watch_cmd(&cli.project, c),
+        c @ Command::Bench { .. } => bench_cmd(&cli.project, c),
         c @ Command::Compare { .. } => compare_cmd(c),
         c @ Command::Ci { .. } => ci_cmd(c),
     };

@@ -1,0 +1,390 @@
+//! `atelier bench`: what a graph costs, measured — per-pass and frame times (GPU timestamps
+//! where the adapter has them, else CPU time with a device wait), memory with and without
+//! target reuse, and the ratios that stay meaningful on a noisy machine; `--tradeoff` renders
+//! every quality tier and compares it with `reference` (FLIP, PSNR).
+
+use crate::compare;
+use crate::compile::{Plan, Tier};
+use crate::gpu::Timing;
+use crate::graph::{Graph, Node, SocketRef};
+use crate::project::{LoadedGraph, Project};
+use crate::render::{RenderRequest, Renderer};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Median, minimum and maximum of a series, in milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spread {
+    pub median_ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+}
+
+impl Spread {
+    pub fn of(mut samples: Vec<f64>) -> Spread {
+        if samples.is_empty() {
+            return Spread {
+                median_ms: 0.0,
+                min_ms: 0.0,
+                max_ms: 0.0,
+            };
+        }
+        samples.sort_by(f64::total_cmp);
+        Spread {
+            median_ms: samples[samples.len() / 2],
+            min_ms: samples[0],
+            max_ms: samples[samples.len() - 1],
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PassCost {
+    pub pass: String,
+    pub kind: String,
+    pub time: Spread,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchReport {
+    pub graph: String,
+    pub adapter: String,
+    pub width: u32,
+    pub height: u32,
+    pub tier: Tier,
+    pub frames: usize,
+    /// `gpu timestamps` or `cpu time with a device wait per pass`.
+    pub pass_timing: String,
+    pub frame: Spread,
+    pub passes: Vec<PassCost>,
+    pub memory_bytes: u64,
+    pub memory_bytes_without_reuse: u64,
+    /// memory_bytes / memory_bytes_without_reuse.
+    pub memory_ratio: f64,
+    /// One trivial full-screen pass (a `constant` writing one colour target) at the same size.
+    pub trivial_pass: Spread,
+    /// frame median / trivial pass median.
+    pub frame_per_trivial_pass: f64,
+    /// The intermediate target viewed (the scene's colour, else the first pass's output).
+    pub intermediate: Option<String>,
+    pub intermediate_frame: Option<Spread>,
+    /// intermediate frame median / full frame median (culling at work).
+    pub intermediate_ratio: Option<f64>,
+}
+
+pub struct BenchOptions {
+    pub width: u32,
+    pub height: u32,
+    pub tier: Tier,
+    pub warmup: usize,
+    pub frames: usize,
+    pub target: Option<SocketRef>,
+}
+
+fn frame_times(
+    renderer: &mut Renderer,
+    project: &Project,
+    graph: &LoadedGraph,
+    request: &RenderRequest,
+    warmup: usize,
+    frames: usize,
+) -> Result<(Plan, Spread), String> {
+    let plan = renderer
+        .compile(project, graph, request)
+        .map_err(|e| e.to_string())?;
+    let mut samples = Vec::with_capacity(frames);
+    for i in 0..warmup + frames {
+        let t = Instant::now();
+        renderer
+            .execute(project, graph, request, &plan)
+            .map_err(|e| e.to_string())?;
+        if i >= warmup {
+            samples.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    Ok((plan, Spread::of(samples)))
+}
+
+/// Runs the benchmark of one graph.
+pub fn bench(
+    renderer: &mut Renderer,
+    project: &Project,
+    graph: &LoadedGraph,
+    o: &BenchOptions,
+) -> Result<BenchReport, String> {
+    let frames = o.frames.max(1);
+    let request = RenderRequest {
+        width: o.width,
+        height: o.height,
+        tier: o.tier,
+        target: o.target.clone(),
+        ..Default::default()
+    };
+    let (plan, frame) = frame_times(renderer, project, graph, &request, o.warmup, frames)?;
+
+    // Per pass: GPU timestamps when available, else one submission and wait per pass.
+    let timed = RenderRequest {
+        timing: Timing::Gpu,
+        ..request.clone()
+    };
+    let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); plan.passes.len()];
+    let mut used_gpu = true;
+    for _ in 0..frames {
+        let stats = renderer
+            .execute(project, graph, &timed, &plan)
+            .map_err(|e| e.to_string())?;
+        for (i, p) in stats.passes.iter().enumerate() {
+            match (p.gpu_ms, p.cpu_ms) {
+                (Some(g), _) => per_pass[i].push(g),
+                (None, Some(c)) => {
+                    used_gpu = false;
+                    per_pass[i].push(c)
+                }
+                (None, None) => per_pass[i].push(0.0),
+            }
+        }
+    }
+    let passes = plan
+        .passes
+        .iter()
+        .zip(per_pass)
+        .map(|(p, samples)| PassCost {
+            pass: p.label(),
+            kind: p.kind.clone(),
+            time: Spread::of(samples),
+        })
+        .collect();
+
+    // The trivial pass: a constant colour at the same size.
+    let mut trivial = Graph::new("trivial pass");
+    trivial.nodes.insert("c".into(), Node::new("constant"));
+    let trivial_graph = LoadedGraph {
+        graph: trivial,
+        path: graph.path.clone(),
+    };
+    let trivial_request = RenderRequest {
+        target: Some(SocketRef::new("c", "color")),
+        ..request.clone()
+    };
+    let (_, trivial_pass) = frame_times(
+        renderer,
+        project,
+        &trivial_graph,
+        &trivial_request,
+        o.warmup,
+        frames,
+    )?;
+
+    // An intermediate target: the scene's colour, else the first pass's first output.
+    let intermediate = graph
+        .graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.kind == "scene")
+        .map(|(id, _)| format!("{id}.color"))
+        .or_else(|| {
+            plan.passes
+                .first()
+                .and_then(|p| p.writes.first())
+                .map(|w| plan.resources[w.resource].name.clone())
+                .filter(|n| !n.contains('#'))
+        });
+    let mut intermediate_frame = None;
+    if let Some(t) = &intermediate {
+        let req = RenderRequest {
+            target: SocketRef::parse(t).ok(),
+            ..request.clone()
+        };
+        intermediate_frame = Some(frame_times(renderer, project, graph, &req, o.warmup, frames)?.1);
+    }
+    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+    Ok(BenchReport {
+        graph: graph.path.display().to_string(),
+        adapter: renderer.ctx.adapter_name(),
+        width: o.width,
+        height: o.height,
+        tier: o.tier,
+        frames,
+        pass_timing: if used_gpu {
+            "gpu timestamps"
+        } else {
+            "cpu time with a device wait per pass"
+        }
+        .to_string(),
+        frame,
+        passes,
+        memory_bytes: plan.memory_bytes,
+        memory_bytes_without_reuse: plan.memory_bytes_without_reuse,
+        memory_ratio: ratio(
+            plan.memory_bytes as f64,
+            plan.memory_bytes_without_reuse as f64,
+        ),
+        trivial_pass,
+        frame_per_trivial_pass: ratio(frame.median_ms, trivial_pass.median_ms),
+        intermediate_ratio: intermediate_frame.map(|f| ratio(f.median_ms, frame.median_ms)),
+        intermediate,
+        intermediate_frame,
+    })
+}
+
+impl BenchReport {
+    /// The report as Markdown (what `atelier bench` prints and the docs quote).
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "`{}` at {}x{}, `{}` tier, on {}: {} frame(s) after warm-up.\n\n",
+            self.graph, self.width, self.height, self.tier, self.adapter, self.frames
+        );
+        s.push_str("| measure | median | min | max |\n|---|---:|---:|---:|\n");
+        let row = |name: &str, t: &Spread| {
+            format!(
+                "| {name} | {:.3} ms | {:.3} ms | {:.3} ms |\n",
+                t.median_ms, t.min_ms, t.max_ms
+            )
+        };
+        s.push_str(&row(
+            "frame (one submission, with device wait)",
+            &self.frame,
+        ));
+        s.push_str(&row("one trivial full-screen pass", &self.trivial_pass));
+        if let (Some(t), Some(f)) = (&self.intermediate, &self.intermediate_frame) {
+            s.push_str(&row(&format!("viewing `{t}` only"), f));
+        }
+        s.push_str(&format!(
+            "\nRatios: frame / trivial pass = {:.2}; {}target memory with reuse / without = {:.3} ({} / {} bytes).\n\n",
+            self.frame_per_trivial_pass,
+            self.intermediate_ratio
+                .map(|r| format!("intermediate view / frame = {:.1} %; ", r * 100.0))
+                .unwrap_or_default(),
+            self.memory_ratio,
+            self.memory_bytes,
+            self.memory_bytes_without_reuse
+        ));
+        s.push_str(&format!(
+            "Per pass ({}):\n\n| pass | kind | median | min | max |\n|---|---|---:|---:|---:|\n",
+            self.pass_timing
+        ));
+        for p in &self.passes {
+            s.push_str(&format!(
+                "| {} | {} | {:.3} ms | {:.3} ms | {:.3} ms |\n",
+                p.pass, p.kind, p.time.median_ms, p.time.min_ms, p.time.max_ms
+            ));
+        }
+        s
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TierResult {
+    pub tier: Tier,
+    pub frame: Spread,
+    /// Speed-up over `reference` (reference median / this median).
+    pub speedup: f64,
+    pub mean_flip: f32,
+    pub p99_flip: f32,
+    pub psnr_db: f64,
+}
+
+/// Renders every tier, times it and compares its image with the `reference` tier's.
+pub fn tradeoff(
+    renderer: &mut Renderer,
+    project: &Project,
+    graph: &LoadedGraph,
+    width: u32,
+    height: u32,
+    warmup: usize,
+    frames: usize,
+) -> Result<Vec<TierResult>, String> {
+    let mut images = Vec::new();
+    let mut times = Vec::new();
+    for tier in Tier::ALL {
+        let request = RenderRequest {
+            width,
+            height,
+            tier,
+            ..Default::default()
+        };
+        let (_, spread) = frame_times(renderer, project, graph, &request, warmup, frames.max(1))?;
+        let r = renderer
+            .render(project, graph, &request)
+            .map_err(|e| e.to_string())?;
+        images.push(compare::rgba_to_rgb(&crate::image_io::to_rgba8(
+            &r.image,
+            r.socket_type,
+        )));
+        times.push(spread);
+    }
+    let reference = images.last().cloned().unwrap_or_default();
+    let reference_time = times.last().map(|t| t.median_ms).unwrap_or(0.0);
+    let mut out = Vec::new();
+    for ((tier, img), frame) in Tier::ALL.into_iter().zip(&images).zip(&times) {
+        let c = compare::compare_rgb8(&reference, img, (width, height), (width, height))
+            .map_err(|e| e.to_string())?;
+        out.push(TierResult {
+            tier,
+            frame: *frame,
+            speedup: if frame.median_ms > 0.0 {
+                reference_time / frame.median_ms
+            } else {
+                0.0
+            },
+            mean_flip: c.mean_flip,
+            p99_flip: c.p99_flip,
+            psnr_db: c.psnr,
+        });
+    }
+    Ok(out)
+}
+
+pub fn tradeoff_csv(results: &[TierResult]) -> String {
+    let mut s = String::from(
+        "tier,median_ms,min_ms,max_ms,speedup_vs_reference,mean_flip,p99_flip,psnr_db\n",
+    );
+    for r in results {
+        s.push_str(&format!(
+            "{},{:.4},{:.4},{:.4},{:.3},{:.5},{:.5},{}\n",
+            r.tier,
+            r.frame.median_ms,
+            r.frame.min_ms,
+            r.frame.max_ms,
+            r.speedup,
+            r.mean_flip,
+            r.p99_flip,
+            if r.psnr_db.is_finite() {
+                format!("{:.2}", r.psnr_db)
+            } else {
+                "inf".to_string()
+            }
+        ));
+    }
+    s
+}
+
+pub fn tradeoff_markdown(
+    graph: &str,
+    adapter: &str,
+    width: u32,
+    height: u32,
+    results: &[TierResult],
+) -> String {
+    let mut s = format!(
+        "`{graph}` at {width}x{height} on {adapter}, every tier compared with `reference`.\n\n| tier | frame median (ms) | min | max | speed-up vs reference | mean FLIP | p99 FLIP | PSNR (dB) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n"
+    );
+    for r in results {
+        s.push_str(&format!(
+            "| {} | {:.3} | {:.3} | {:.3} | {:.2}× | {:.4} | {:.4} | {} |\n",
+            r.tier,
+            r.frame.median_ms,
+            r.frame.min_ms,
+            r.frame.max_ms,
+            r.speedup,
+            r.mean_flip,
+            r.p99_flip,
+            if r.psnr_db.is_finite() {
+                format!("{:.1}", r.psnr_db)
+            } else {
+                "∞".to_string()
+            }
+        ));
+    }
+    s
+}
