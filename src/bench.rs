@@ -335,6 +335,15 @@ pub fn tradeoff(
     Ok(out)
 }
 
+/// PSNR with `digits` decimals; identical images (infinite PSNR) print as `infinite`.
+fn psnr_text(db: f64, digits: usize, infinite: &str) -> String {
+    if db.is_finite() {
+        format!("{db:.digits$}")
+    } else {
+        infinite.to_string()
+    }
+}
+
 pub fn tradeoff_csv(results: &[TierResult]) -> String {
     let mut s = String::from(
         "tier,median_ms,min_ms,max_ms,speedup_vs_reference,mean_flip,p99_flip,psnr_db\n",
@@ -349,11 +358,7 @@ pub fn tradeoff_csv(results: &[TierResult]) -> String {
             r.speedup,
             r.mean_flip,
             r.p99_flip,
-            if r.psnr_db.is_finite() {
-                format!("{:.2}", r.psnr_db)
-            } else {
-                "inf".to_string()
-            }
+            psnr_text(r.psnr_db, 2, "inf")
         ));
     }
     s
@@ -379,11 +384,7 @@ pub fn tradeoff_markdown(
             r.speedup,
             r.mean_flip,
             r.p99_flip,
-            if r.psnr_db.is_finite() {
-                format!("{:.1}", r.psnr_db)
-            } else {
-                "∞".to_string()
-            }
+            psnr_text(r.psnr_db, 1, "∞")
         ));
     }
     s

@@ -23,6 +23,17 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// Size and quality tier of a render.
+#[derive(clap::Args, Debug, Clone)]
+pub struct FrameArgs {
+    /// Output size, WxH.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Quality tier: draft, preview, final or reference.
+    #[arg(long, default_value = "final")]
+    pub quality: Tier,
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render a graph to an image (PNG: 8-bit sRGB, EXR: 32-bit float, by extension).
@@ -31,12 +42,8 @@ pub enum Command {
         /// glTF scene to render instead of the graph's own.
         #[arg(long)]
         scene: Option<PathBuf>,
-        /// Output size, WxH.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: (u32, u32),
-        /// Quality tier: draft, preview, final or reference.
-        #[arg(long, default_value = "final")]
-        quality: Tier,
+        #[command(flatten)]
+        frame: FrameArgs,
         /// Render this socket instead of the graph's output (NODE.SOCKET).
         #[arg(long, value_parser = SocketRef::parse)]
         target: Option<SocketRef>,
@@ -53,10 +60,8 @@ pub enum Command {
         /// Print the plan of each graph as one JSON object per line.
         #[arg(long)]
         json: bool,
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: (u32, u32),
-        #[arg(long, default_value = "final")]
-        quality: Tier,
+        #[command(flatten)]
+        frame: FrameArgs,
     },
     /// Render a graph, then re-render on every change of its shaders, node kinds, graph or
     /// assets, printing one line per reload (or the error; the last good version keeps
@@ -69,10 +74,8 @@ pub enum Command {
         target: Option<SocketRef>,
         #[arg(long)]
         scene: Option<PathBuf>,
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: (u32, u32),
-        #[arg(long, default_value = "final")]
-        quality: Tier,
+        #[command(flatten)]
+        frame: FrameArgs,
         /// Stop after this many reloads (for scripts and tests); default: until interrupted.
         #[arg(long)]
         max_reloads: Option<u64>,
@@ -81,10 +84,8 @@ pub enum Command {
     /// cost ratios; `--tradeoff` renders every quality tier and compares it with `reference`.
     Bench {
         graph: PathBuf,
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: (u32, u32),
-        #[arg(long, default_value = "final")]
-        quality: Tier,
+        #[command(flatten)]
+        frame: FrameArgs,
         #[arg(long, value_parser = SocketRef::parse)]
         target: Option<SocketRef>,
         /// Timed frames (after the warm-up).
@@ -149,13 +150,13 @@ fn watch_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, F
         output,
         target,
         scene,
-        size,
-        quality,
+        frame,
         max_reloads,
     } = cmd
     else {
         return Err("internal: not a watch command".to_string().into());
     };
+    let (size, quality) = (&frame.size, &frame.quality);
     crate::image_io::check_output_path(output).map_err(|e| e.to_string())?;
     if !graph.exists() {
         return Err(format!("{}: graph file does not exist", graph.display()).into());
@@ -240,8 +241,7 @@ fn watch_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, F
 fn bench_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, Failure> {
     let Command::Bench {
         graph,
-        size,
-        quality,
+        frame,
         target,
         frames,
         warmup,
@@ -252,6 +252,7 @@ fn bench_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, F
     else {
         return Err("internal: not a bench command".to_string().into());
     };
+    let (size, quality) = (&frame.size, &frame.quality);
     if *frames == 0 || *frames > 100_000 || *warmup > 100_000 {
         return Err("--frames must be 1..=100000 and --warmup at most 100000"
             .to_string()
@@ -464,14 +465,14 @@ fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
     let Command::Render {
         graph,
         scene,
-        size,
-        quality,
+        frame,
         target,
         output,
     } = cmd
     else {
         return Err("internal: not a render command".to_string());
     };
+    let (size, quality) = (&frame.size, &frame.quality);
     crate::image_io::check_output_path(output).map_err(|e| e.to_string())?;
     let project = open_project(cli_project, graph)?;
     let loaded = load(&project, graph)?;
@@ -524,12 +525,12 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
         graphs,
         plan,
         json,
-        size,
-        quality,
+        frame,
     } = cmd
     else {
         return Err("internal: not a check command".to_string());
     };
+    let (size, quality) = (&frame.size, &frame.quality);
     let mut failures = Vec::new();
     let mut checked_registries: Vec<PathBuf> = Vec::new();
     for path in graphs {
