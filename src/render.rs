@@ -88,6 +88,8 @@ pub struct Renderer {
     pub ctx: Context,
     /// Device losses this renderer recovered from (each: why), for front ends to show.
     pub recoveries: Vec<String>,
+    /// Warnings of the scenes loaded so far (unknown material keys, …), for front ends to show.
+    pub warnings: Vec<String>,
     pub executor: Executor,
     scenes: HashMap<PathBuf, CachedScene>,
     images: HashMap<(PathBuf, u32, u32), (Option<SystemTime>, TargetImage)>,
@@ -107,6 +109,7 @@ impl Renderer {
         Renderer {
             ctx,
             recoveries: Vec::new(),
+            warnings: Vec::new(),
             executor,
             scenes: HashMap::new(),
             images: HashMap::new(),
@@ -209,6 +212,7 @@ impl Renderer {
             let fresh = !matches!(self.scenes.get(&path), Some(c) if c.modified == stamp && stamp.is_some());
             if fresh {
                 let cpu = scene::load(&path)?;
+                self.warnings.extend(cpu.warnings.iter().cloned());
                 let (gpu, err) =
                     crate::gpu::scoped(&self.ctx, || SceneGpu::upload(&self.ctx, &cpu));
                 let gpu = gpu?;

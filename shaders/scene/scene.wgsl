@@ -1,7 +1,8 @@
-// The scene pass: rasterizes the glTF scene into the G-buffer (entry `fs_surface`) and the
-// four signed control maps of thesis Table 6.1 (entry `fs_control`). Lambert shading with a
-// Blinn highlight in the specular target; the painterly material replaces it later.
+// The scene pass: rasterizes the glTF scene into the G-buffer (entry `fs_surface`) with the
+// painterly material of thesis chapter 4, and the four signed control maps of thesis
+// Table 6.1 (entry `fs_control`).
 #import atelier::color::luma
+#import atelier::painterly::{lit_area, shade_area, diffuse_control, cangiante, dilute, shade_override, shade_wrap, blinn, ward, diffuse_highlight, MAX_HIGHLIGHT}
 
 struct Frame {
     clip_from_world: mat4x4<f32>,
@@ -17,7 +18,16 @@ struct Object {
     world_from_mesh: mat4x4<f32>,
     normal_from_mesh: mat4x4<f32>,
     base_color: vec4<f32>,
+    // x: has base colour texture, y: shade override, z: specular model (0 none, 1 Blinn, 2 Ward)
     flags: vec4<u32>,
+    shade_color: vec4<f32>,
+    paper_color: vec4<f32>,
+    // d_f, s_w, c, c_w
+    light_terms: vec4<f32>,
+    // d, d_w, specular roll-off, specular diffusion
+    dilute_terms: vec4<f32>,
+    // specular transparency, Ward roll-off u, v
+    specular_terms: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -85,22 +95,55 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     if (!front) {
         n = -n;
     }
+    // Tangent frame from screen-space derivatives (computed before any branch).
+    let dp1 = dpdx(in.view_position);
+    let dp2 = dpdy(in.view_position);
+    let duv1 = dpdx(in.uv);
+    let duv2 = dpdy(in.uv);
     var albedo = object.base_color;
     if (object.flags.x != 0u) {
         albedo = albedo * textureSample(base_color_texture, base_color_sampler, in.uv);
     }
     let l = safe_normalize(frame.light_dir_view.xyz, vec3<f32>(0.0, 0.0, 1.0));
-    let ndotl = max(dot(n, l), 0.0);
-    let diffuse = frame.ambient.rgb + frame.light_color.rgb * ndotl;
+    let ndotl = dot(n, l);
+    let light = frame.ambient.rgb + frame.light_color.rgb * max(ndotl, 0.0);
+
+    let diffuse_factor = object.light_terms.x;
+    let shade = object.shade_color.rgb;
+    // Light side: cangiante (4.5, 4.7), then dilution towards the paper colour (4.6, 4.8).
+    var c = cangiante(albedo.rgb, lit_area(ndotl, object.light_terms.w), object.light_terms.z);
+    c = dilute(c, object.paper_color.rgb, lit_area(ndotl, object.dilute_terms.y), object.dilute_terms.x);
+    // Diffuse control (4.1) and shade: override (4.2) or wrap (4.3, 4.4).
+    let d = diffuse_control(light, diffuse_factor);
+    var color: vec3<f32>;
+    if (object.flags.y != 0u) {
+        color = shade_override(c, shade, d);
+    } else {
+        color = shade_wrap(c * d, shade, shade_area(ndotl, object.light_terms.y));
+    }
+
     let view_dir = safe_normalize(-in.view_position, vec3<f32>(0.0, 0.0, 1.0));
     let h = safe_normalize(l + view_dir, n);
-    let highlight = pow(max(dot(n, h), 0.0), 48.0) * select(0.0, 1.0, ndotl > 0.0);
+    var highlight = 0.0;
+    if (object.flags.z == 1u) {
+        highlight = blinn(n, h, object.dilute_terms.z);
+    } else if (object.flags.z == 2u) {
+        let t_raw = dp1 * duv2.y - dp2 * duv1.y;
+        let fallback = safe_normalize(cross(n, vec3<f32>(0.0, 1.0, 0.0)), vec3<f32>(1.0, 0.0, 0.0));
+        let t = safe_normalize(t_raw - n * dot(n, t_raw), fallback);
+        let b = cross(n, t);
+        highlight = ward(n, h, l, view_dir, t, b, object.specular_terms.y, object.specular_terms.z);
+    }
+    highlight = diffuse_highlight(min(highlight, MAX_HIGHLIGHT), object.dilute_terms.w)
+        * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0))
+        * select(0.0, 1.0, ndotl > 0.0);
+
     var out: Surface;
-    out.color = vec4<f32>(albedo.rgb * diffuse, 1.0);
-    // Alpha of the diffuse target: the shade amount (MNPR's inverse N·L term).
-    out.diffuse = vec4<f32>(diffuse, max(-dot(n, l), 0.0) * luma(frame.light_color.rgb));
+    out.color = vec4<f32>(color, 1.0);
+    // Diffuse target: D of eq. 4.1; alpha: the shade amount (MNPR's inverse N.L term).
+    out.diffuse = vec4<f32>(d, max(-ndotl, 0.0) * luma(frame.light_color.rgb));
     // Alpha of the specular target is the surface mask, as in MNPR.
-    out.specular = vec4<f32>(frame.light_color.rgb * highlight * 0.25, 1.0);
+    out.specular = vec4<f32>(frame.light_color.rgb * highlight, 1.0);
     out.depth = -in.view_position.z;
     out.normal = vec4<f32>(n, 1.0);
     return out;

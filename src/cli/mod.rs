@@ -499,6 +499,9 @@ fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
         .map_err(|e| format!("{e}{}", registry_notes(&project)))?;
     crate::image_io::write_image(output, &rendered.image, rendered.socket_type)
         .map_err(|e| e.to_string())?;
+    for w in &renderer.warnings {
+        eprintln!("warning: {w}");
+    }
     eprintln!(
         "rendered {} ({}) at {}x{} [{}] on {} in {:.1} ms: {} pass(es), {} culled → {}",
         loaded.path.display(),

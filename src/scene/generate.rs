@@ -189,6 +189,52 @@ fn still_life_shapes() -> Vec<Shape> {
     shapes
 }
 
+/// A sphere study: one UV sphere with the given material `extras` (none when `Null`) and no
+/// camera (the importer frames it). Tests use it to check the painterly equations.
+pub fn sphere_study_gltf(extras: &Value, base_color: [f32; 4]) -> String {
+    use base64::Engine;
+    let (p, n, t, i) = uv_sphere(1.0, 32, 64);
+    let mut bin: Vec<u8> = Vec::new();
+    let floats = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    let mut views = Vec::new();
+    let mut push = |data: Vec<u8>| {
+        while !bin.len().is_multiple_of(4) {
+            bin.push(0);
+        }
+        views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len()}));
+        bin.extend(data);
+        views.len() - 1
+    };
+    let vp = push(floats(&p.concat()));
+    let vn = push(floats(&n.concat()));
+    let vt = push(floats(&t.concat()));
+    let vi = push(i.iter().flat_map(|x| (*x as u16).to_le_bytes()).collect());
+    let count = p.len();
+    let mut material = json!({"name": "study", "pbrMetallicRoughness": {"baseColorFactor": base_color, "metallicFactor": 0.0}});
+    if !extras.is_null() {
+        material["extras"] = extras.clone();
+    }
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "atelier scene generator (src/scene/generate.rs)"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "sphere", "mesh": 0}],
+        "meshes": [{"name": "sphere", "primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}],
+        "materials": [material],
+        "accessors": [
+            {"bufferView": vp, "componentType": 5126, "count": count, "type": "VEC3", "min": [-1.0, -1.0, -1.0], "max": [1.0, 1.0, 1.0]},
+            {"bufferView": vn, "componentType": 5126, "count": count, "type": "VEC3"},
+            {"bufferView": vt, "componentType": 5126, "count": count, "type": "VEC2"},
+            {"bufferView": vi, "componentType": 5123, "count": i.len(), "type": "SCALAR"}
+        ],
+        "bufferViews": views,
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bin))}],
+    });
+    let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
 /// A 64×64 linen weave, tinted by the table's base colour factor; exercises the texture path.
 fn linen_png() -> Vec<u8> {
     let img = image::RgbaImage::from_fn(64, 64, |x, y| {
@@ -298,9 +344,15 @@ pub fn still_life_gltf() -> String {
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.62, "znear": 0.5, "zfar": 40.0, "aspectRatio": 1.7778}}],
         "materials": [
             {"name": "table_linen", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.62, 0.5, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}},
-            {"name": "orange", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.32, 0.08, 1.0], "metallicFactor": 0.0}},
-            {"name": "blue_box", "pbrMetallicRoughness": {"baseColorFactor": [0.12, 0.25, 0.6, 1.0], "metallicFactor": 0.0}},
-            {"name": "green_vase", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.45, 0.25, 1.0], "metallicFactor": 0.0}}
+            {"name": "orange", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.32, 0.08, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.4},
+             "extras": {"diffuse_factor": 0.6, "cangiante": 0.2, "cangiante_wrap": 1.0, "dilute": 0.6, "dilute_wrap": 1.0,
+                        "shade_wrap": 0.4, "shade_color": [0.3, 0.06, 0.12], "specular_model": "blinn",
+                        "specular_roll_off": 0.25, "specular_diffusion": 0.3, "specular_transparency": 0.4}},
+            {"name": "blue_box", "pbrMetallicRoughness": {"baseColorFactor": [0.12, 0.25, 0.6, 1.0], "metallicFactor": 0.0},
+             "extras": {"diffuse_factor": 0.5, "shade_override": true, "shade_color": [0.04, 0.06, 0.25], "dilute": 0.4, "dilute_wrap": 0.8}},
+            {"name": "green_vase", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.45, 0.25, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5},
+             "extras": {"diffuse_factor": 0.7, "dilute": 0.5, "dilute_wrap": 0.7, "specular_model": "ward",
+                        "roll_off_u": 0.34, "roll_off_v": 0.05, "specular_transparency": 0.5}}
         ],
         "textures": [{"source": 0, "sampler": 0}],
         "samplers": [{"magFilter": 9729, "minFilter": 9729}],

@@ -1,6 +1,7 @@
 //! glTF 2.0 import with every index, offset and count checked before it is used: a broken file
 //! is an error naming the file and the element, never a panic or an out-of-bounds read.
 
+use super::material::Painterly;
 use super::{CONTROL_ATTRIBUTES, Camera, Material, Mesh, Scene, Texture, Vertex};
 use glam::{Mat4, Vec3};
 use std::path::{Path, PathBuf};
@@ -312,16 +313,28 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
     };
 
     let mut materials = Vec::new();
+    let mut warnings = Vec::new();
     for m in doc.materials() {
         let pbr = m.pbr_metallic_roughness();
         let base_color_texture = match pbr.base_color_texture() {
             Some(info) => Some(load_texture(info.texture().source())?),
             None => None,
         };
+        let name = m.name().unwrap_or("material").to_string();
+        let mut painterly = Painterly::from_pbr(pbr.roughness_factor(), pbr.metallic_factor());
+        if let Some(raw) = m.extras() {
+            match serde_json::from_str::<serde_json::Value>(raw.get()) {
+                Ok(v) => warnings.extend(painterly.apply_extras(&v, &name)),
+                Err(e) => warnings.push(format!(
+                    "material `{name}`: extras are not JSON ({e}); ignored"
+                )),
+            }
+        }
         materials.push(Material {
-            name: m.name().unwrap_or("material").to_string(),
+            name,
             base_color: pbr.base_color_factor(),
             base_color_texture,
+            painterly,
         });
     }
 
@@ -416,6 +429,10 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
         camera,
         camera_from_file,
         bounds: (min, max),
+        warnings: warnings
+            .into_iter()
+            .map(|w| format!("{file}: {w}"))
+            .collect(),
     })
 }
 

@@ -28,7 +28,18 @@ struct ObjectUniform {
     world_from_mesh: [[f32; 4]; 4],
     normal_from_mesh: [[f32; 4]; 4],
     base_color: [f32; 4],
+    /// x: has base colour texture, y: shade override, z: specular model (0 none, 1 Blinn, 2 Ward)
     flags: [u32; 4],
+    /// rgb: C_s
+    shade_color: [f32; 4],
+    /// rgb: C_p
+    paper_color: [f32; 4],
+    /// d_f, s_w, c, c_w
+    light_terms: [f32; 4],
+    /// d, d_w, specular roll-off, specular diffusion
+    dilute_terms: [f32; 4],
+    /// specular transparency, Ward roll-off u, v, unused
+    specular_terms: [f32; 4],
 }
 
 struct GpuMesh {
@@ -181,6 +192,13 @@ impl SceneGpu {
                 .base_color_texture
                 .and_then(|t| textures.get(t))
                 .unwrap_or(&white);
+            let p = &material.painterly;
+            let model = match p.specular_model {
+                super::material::SpecularModel::None => 0,
+                super::material::SpecularModel::Blinn => 1,
+                super::material::SpecularModel::Ward => 2,
+            };
+            let rgb = |c: [f32; 3]| [c[0], c[1], c[2], 0.0];
             let object = ObjectUniform {
                 world_from_mesh: mesh.world_from_mesh.to_cols_array_2d(),
                 normal_from_mesh: mesh
@@ -189,7 +207,27 @@ impl SceneGpu {
                     .transpose()
                     .to_cols_array_2d(),
                 base_color: material.base_color,
-                flags: [u32::from(material.base_color_texture.is_some()), 0, 0, 0],
+                flags: [
+                    u32::from(material.base_color_texture.is_some()),
+                    u32::from(p.shade_override),
+                    model,
+                    0,
+                ],
+                shade_color: rgb(p.shade_color),
+                paper_color: rgb(p.paper_color),
+                light_terms: [
+                    p.diffuse_factor,
+                    p.shade_wrap,
+                    p.cangiante,
+                    p.cangiante_wrap,
+                ],
+                dilute_terms: [
+                    p.dilute,
+                    p.dilute_wrap,
+                    p.specular_roll_off,
+                    p.specular_diffusion,
+                ],
+                specular_terms: [p.specular_transparency, p.roll_off_u, p.roll_off_v, 0.0],
             };
             let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("scene object"),

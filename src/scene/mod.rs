@@ -4,6 +4,7 @@
 pub mod generate;
 mod gltf_import;
 pub mod gpu;
+pub mod material;
 
 pub use gltf_import::{SceneError, load, load_from_bytes};
 
@@ -44,6 +45,7 @@ pub struct Material {
     pub base_color: [f32; 4],
     /// Index into [`Scene::textures`].
     pub base_color_texture: Option<usize>,
+    pub painterly: material::Painterly,
 }
 
 impl Default for Material {
@@ -52,6 +54,7 @@ impl Default for Material {
             name: "default".to_string(),
             base_color: [0.8, 0.8, 0.8, 1.0],
             base_color_texture: None,
+            painterly: material::Painterly::from_pbr(1.0, 0.0),
         }
     }
 }
@@ -109,4 +112,6 @@ pub struct Scene {
     /// Whether the camera came from the file (else it frames the bounds).
     pub camera_from_file: bool,
     pub bounds: (Vec3, Vec3),
+    /// Problems that did not stop the import (unknown material keys, …).
+    pub warnings: Vec<String>,
 }

@@ -1,0 +1,172 @@
+//! The painterly material of thesis chapter 4: its parameters, read from a glTF material's
+//! `extras` (keys documented in `docs/material.md`), with defaults derived from the plain
+//! glTF PBR material so that any file renders sensibly.
+
+use serde_json::Value;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpecularModel {
+    None,
+    /// Blinn isotropic.
+    Blinn,
+    /// Ward anisotropic.
+    Ward,
+}
+
+/// Parameters of eqs. 4.1–4.8 and the specular models (thesis 4.1, MNPR's uber material).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Painterly {
+    /// d_f, eq. 4.1: 0 flat, 1 fully diffuse.
+    pub diffuse_factor: f32,
+    /// C_s, eqs. 4.2 and 4.4.
+    pub shade_color: [f32; 3],
+    /// Eq. 4.2 (shade colour override) instead of eqs. 4.3–4.4.
+    pub shade_override: bool,
+    /// s_w, eq. 4.3.
+    pub shade_wrap: f32,
+    /// c, eq. 4.7.
+    pub cangiante: f32,
+    /// c_w, eq. 4.5.
+    pub cangiante_wrap: f32,
+    /// d, eq. 4.8.
+    pub dilute: f32,
+    /// d_w, eq. 4.6.
+    pub dilute_wrap: f32,
+    /// C_p, eq. 4.8 (the paper colour the lit side dilutes towards).
+    pub paper_color: [f32; 3],
+    pub specular_model: SpecularModel,
+    /// Size of the highlight (Blinn), 0..1.
+    pub specular_roll_off: f32,
+    /// Ward roll-off along the tangent and the bitangent.
+    pub roll_off_u: f32,
+    pub roll_off_v: f32,
+    /// Transition of the highlight: 0 a hard edge, 1 the model's own falloff.
+    pub specular_diffusion: f32,
+    /// 0 full highlight, 1 none.
+    pub specular_transparency: f32,
+}
+
+/// Keys accepted in a material's `extras`.
+pub const KEYS: &[&str] = &[
+    "diffuse_factor",
+    "shade_color",
+    "shade_override",
+    "shade_wrap",
+    "cangiante",
+    "cangiante_wrap",
+    "dilute",
+    "dilute_wrap",
+    "paper_color",
+    "specular_model",
+    "specular_roll_off",
+    "roll_off_u",
+    "roll_off_v",
+    "specular_diffusion",
+    "specular_transparency",
+];
+
+impl Painterly {
+    /// Defaults for a plain PBR material: Lambert-like diffuse, no cangiante or dilution, a
+    /// Blinn highlight sized by the roughness (none for very rough surfaces).
+    pub fn from_pbr(roughness: f32, metallic: f32) -> Painterly {
+        let roughness = if roughness.is_finite() {
+            roughness.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let metallic = if metallic.is_finite() {
+            metallic.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        Painterly {
+            diffuse_factor: 0.8,
+            shade_color: [0.0; 3],
+            shade_override: false,
+            shade_wrap: 0.0,
+            cangiante: 0.0,
+            cangiante_wrap: 1.0,
+            dilute: 0.0,
+            dilute_wrap: 1.0,
+            paper_color: [1.0; 3],
+            specular_model: if roughness < 0.9 {
+                SpecularModel::Blinn
+            } else {
+                SpecularModel::None
+            },
+            specular_roll_off: roughness.max(0.05),
+            roll_off_u: 0.3415,
+            roll_off_v: 0.0537,
+            specular_diffusion: 1.0,
+            specular_transparency: 1.0 - (0.25 + 0.75 * metallic) * (1.0 - roughness),
+        }
+    }
+
+    /// Applies the painterly keys of a material's `extras`; returns a warning per unknown key
+    /// or unusable value (the value is ignored, never a failure).
+    pub fn apply_extras(&mut self, extras: &Value, material: &str) -> Vec<String> {
+        let mut warnings = Vec::new();
+        let Some(map) = extras.as_object() else {
+            return warnings;
+        };
+        for (key, value) in map {
+            let bad =
+                |why: &str| format!("material `{material}`: extras key `{key}`: {why}; ignored");
+            let num = || value.as_f64().filter(|v| v.is_finite()).map(|v| v as f32);
+            let color = || -> Option<[f32; 3]> {
+                let a = value.as_array()?;
+                if a.len() < 3 {
+                    return None;
+                }
+                let c: Vec<f32> = a
+                    .iter()
+                    .take(3)
+                    .filter_map(|v| v.as_f64())
+                    .filter(|v| v.is_finite())
+                    .map(|v| v as f32)
+                    .collect();
+                (c.len() == 3).then(|| [c[0], c[1], c[2]])
+            };
+            let set_num = |slot: &mut f32, warnings: &mut Vec<String>| match num() {
+                Some(v) => *slot = v,
+                None => warnings.push(bad("expected a finite number")),
+            };
+            match key.as_str() {
+                "diffuse_factor" => set_num(&mut self.diffuse_factor, &mut warnings),
+                "shade_wrap" => set_num(&mut self.shade_wrap, &mut warnings),
+                "cangiante" => set_num(&mut self.cangiante, &mut warnings),
+                "cangiante_wrap" => set_num(&mut self.cangiante_wrap, &mut warnings),
+                "dilute" => set_num(&mut self.dilute, &mut warnings),
+                "dilute_wrap" => set_num(&mut self.dilute_wrap, &mut warnings),
+                "specular_roll_off" => set_num(&mut self.specular_roll_off, &mut warnings),
+                "roll_off_u" => set_num(&mut self.roll_off_u, &mut warnings),
+                "roll_off_v" => set_num(&mut self.roll_off_v, &mut warnings),
+                "specular_diffusion" => set_num(&mut self.specular_diffusion, &mut warnings),
+                "specular_transparency" => set_num(&mut self.specular_transparency, &mut warnings),
+                "shade_color" => match color() {
+                    Some(c) => self.shade_color = c,
+                    None => warnings.push(bad("expected [r, g, b]")),
+                },
+                "paper_color" => match color() {
+                    Some(c) => self.paper_color = c,
+                    None => warnings.push(bad("expected [r, g, b]")),
+                },
+                "shade_override" => match value.as_bool() {
+                    Some(b) => self.shade_override = b,
+                    None => warnings.push(bad("expected true or false")),
+                },
+                "specular_model" => match value.as_str() {
+                    Some("none") => self.specular_model = SpecularModel::None,
+                    Some("blinn") => self.specular_model = SpecularModel::Blinn,
+                    Some("ward") => self.specular_model = SpecularModel::Ward,
+                    _ => warnings.push(bad("expected \"none\", \"blinn\" or \"ward\"")),
+                },
+                _ => warnings.push(format!(
+                    "material `{material}`: unknown extras key `{key}` ignored (painterly keys: {})",
+                    KEYS.join(", ")
+                )),
+            }
+        }
+        warnings
+    }
+}

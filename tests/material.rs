@@ -1,0 +1,227 @@
+//! The painterly material (thesis eqs. 4.1–4.8) against an f64 CPU reference on a sphere
+//! study, including the extremes of every wrap parameter; plain glTF files render; unknown
+//! material keys are warnings.
+
+mod common;
+
+use atelier::graph::{ParamValue, SocketRef};
+use atelier::project::LoadedGraph;
+use atelier::render::{RenderRequest, Renderer};
+use serde_json::{Value, json};
+
+const SIZE: u32 = 64;
+const ALBEDO: [f64; 3] = [0.6, 0.3, 0.15];
+
+/// Thesis eqs. 4.1–4.8 in f64, in the order the scene pass applies them (see
+/// shaders/lib/painterly.wgsl): cangiante, dilution, diffuse control, shade.
+fn reference(ndotl: f64, p: &Value) -> [f64; 3] {
+    let get = |k: &str, d: f64| p.get(k).and_then(Value::as_f64).unwrap_or(d);
+    let col = |k: &str, d: [f64; 3]| {
+        p.get(k)
+            .and_then(Value::as_array)
+            .map(|a| {
+                [
+                    a[0].as_f64().unwrap(),
+                    a[1].as_f64().unwrap(),
+                    a[2].as_f64().unwrap(),
+                ]
+            })
+            .unwrap_or(d)
+    };
+    let area = |num: f64, w: f64| {
+        if w <= 1e-4 {
+            0.0
+        } else {
+            (num / w).clamp(0.0, 1.0)
+        }
+    };
+    let (df, sw, c, cw) = (
+        get("diffuse_factor", 0.8),
+        get("shade_wrap", 0.0),
+        get("cangiante", 0.0),
+        get("cangiante_wrap", 1.0),
+    );
+    let (d, dw) = (get("dilute", 0.0), get("dilute_wrap", 1.0));
+    let shade = col("shade_color", [0.0; 3]);
+    let paper = col("paper_color", [1.0; 3]);
+    let over = p
+        .get("shade_override")
+        .and_then(Value::as_bool)
+        .unwrap_or(false);
+    let ca = area((cw - 1.0) + ndotl, cw); // 4.5
+    let da = area((dw - 1.0) + ndotl, dw); // 4.6
+    let sa = area((sw - 1.0) - ndotl, sw); // 4.3
+    let light = ndotl.max(0.0); // key light of intensity 1, no ambient
+    let big_d = df * (light - 1.0) + 1.0; // 4.1
+    let mut out = [0.0; 3];
+    for i in 0..3 {
+        let cc = ALBEDO[i] + ca * c; // 4.7
+        let cdil = d * da * (paper[i] - cc) + cc; // 4.8
+        out[i] = if over {
+            big_d * (cdil - shade[i]) + shade[i] // 4.2
+        } else {
+            let cd = cdil * big_d;
+            sa * (shade[i] - cd) + cd // 4.4
+        };
+    }
+    out
+}
+
+/// Renders the sphere study with `extras`; returns (colour, normals, mask) read back.
+fn render(
+    renderer: &mut Renderer,
+    dir: &std::path::Path,
+    extras: &Value,
+) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<String>) {
+    let project = common::project();
+    let text = atelier::scene::generate::sphere_study_gltf(
+        extras,
+        [ALBEDO[0] as f32, ALBEDO[1] as f32, ALBEDO[2] as f32, 1.0],
+    );
+    std::fs::write(dir.join("study.gltf"), text).unwrap();
+    let mut graph = common::graph(
+        r#"Graph(format: 1, scene: "study.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
+    );
+    graph
+        .nodes
+        .get_mut("scene")
+        .unwrap()
+        .params
+        .insert("ambient".into(), ParamValue::Number(0.0));
+    let loaded = LoadedGraph {
+        graph,
+        path: dir.join("study.ron"),
+    };
+    renderer.invalidate_assets();
+    let mut read = |target: &str| {
+        let request = RenderRequest {
+            width: SIZE,
+            height: SIZE,
+            target: Some(SocketRef::parse(target).unwrap()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &loaded, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0, "{target} with {extras}");
+        r.image.data
+    };
+    let color = read("scene.color");
+    let normals = read("scene.normals");
+    let mask = read("scene.specular");
+    let warnings = std::mem::take(&mut renderer.warnings);
+    (color, normals, mask, warnings)
+}
+
+#[test]
+fn equations_4_1_to_4_8_match_the_f64_reference_at_every_extreme() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let light = {
+        let l = [-0.45f64, 0.75, 0.5];
+        let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        [l[0] / len, l[1] / len, l[2] / len]
+    };
+    let none = json!({"specular_model": "none"});
+    let mut cases = vec![none.clone()];
+    let with = |k: &str, v: Value| {
+        let mut c = none.clone();
+        c[k] = v;
+        c
+    };
+    for df in [0.0, 0.5, 1.0] {
+        cases.push(with("diffuse_factor", json!(df)));
+    }
+    for sw in [-1.0, 0.0, 1e-9, 1e-3, 0.5, 1.0, 10.0, 1e6] {
+        let mut c = with("shade_wrap", json!(sw));
+        c["shade_color"] = json!([0.1, 0.2, 0.7]);
+        cases.push(c);
+    }
+    for cw in [-1.0, 0.0, 1e-9, 0.5, 1.0, 10.0] {
+        let mut c = with("cangiante_wrap", json!(cw));
+        c["cangiante"] = json!(0.5);
+        cases.push(c);
+    }
+    for dw in [-1.0, 0.0, 1e-9, 0.3, 1.0, 1e6] {
+        let mut c = with("dilute_wrap", json!(dw));
+        c["dilute"] = json!(0.8);
+        c["paper_color"] = json!([0.95, 0.9, 0.8]);
+        cases.push(c);
+    }
+    let mut over = with("shade_override", json!(true));
+    over["shade_color"] = json!([0.0, 0.1, 0.4]);
+    over["diffuse_factor"] = json!(0.7);
+    cases.push(over);
+    for case in &cases {
+        let (color, normals, mask, _) = render(&mut renderer, dir.path(), case);
+        let mut compared = 0;
+        for px in 0..(SIZE * SIZE) as usize {
+            if mask[px * 4 + 3] < 0.5 {
+                continue;
+            }
+            let n = [
+                normals[px * 4] as f64,
+                normals[px * 4 + 1] as f64,
+                normals[px * 4 + 2] as f64,
+            ];
+            let ndotl = n[0] * light[0] + n[1] * light[1] + n[2] * light[2];
+            let expected = reference(ndotl, case);
+            // The normals target is f16: allow for its rounding where the result is steep in N·L.
+            let e = 3e-3;
+            let (lo, hi) = (reference(ndotl - e, case), reference(ndotl + e, case));
+            for c in 0..3 {
+                let got = f64::from(color[px * 4 + c]);
+                let tol = 2e-3 + 2e-3 * expected[c].abs() + (hi[c] - lo[c]).abs() / 2.0;
+                assert!(
+                    (got - expected[c]).abs() <= tol,
+                    "{case}: pixel {px} channel {c}: N·L {ndotl:.4}, GPU {got:.5}, f64 {:.5} (tolerance {tol:.5})",
+                    expected[c]
+                );
+            }
+            compared += 1;
+        }
+        assert!(compared > 500, "{case}: only {compared} pixels compared");
+    }
+}
+
+#[test]
+fn plain_gltf_renders_and_unknown_keys_are_warnings() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let (color, _, _, warnings) = render(&mut renderer, dir.path(), &Value::Null);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert!(color.iter().any(|v| *v > 0.05));
+    let (_, _, _, warnings) = render(
+        &mut renderer,
+        dir.path(),
+        &json!({"diffuse_factor": 0.5, "sparkle": 3, "dilute": "lots"}),
+    );
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("unknown extras key `sparkle`")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("extras key `dilute`: expected a finite number")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings[0].contains("study.gltf: material `study`"),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn specular_models_stay_finite_at_extreme_roll_offs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    for model in ["blinn", "ward"] {
+        for r in [0.0, 1e-9, 0.01, 1.0, 1e6] {
+            let extras = json!({"specular_model": model, "specular_roll_off": r, "roll_off_u": r, "roll_off_v": r, "specular_diffusion": r, "specular_transparency": 0.0});
+            // `render` asserts every target finite.
+            render(&mut renderer, dir.path(), &extras);
+        }
+    }
+}
