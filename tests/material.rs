@@ -73,12 +73,39 @@ fn render(
     dir: &std::path::Path,
     extras: &Value,
 ) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<String>) {
+    render_lit(renderer, dir, extras, &[])
+}
+
+/// A light of the sphere study: (light JSON, node translation, node rotation quaternion).
+type TestLight = (Value, [f32; 3], [f32; 4]);
+
+/// The sphere study lit by KHR_lights_punctual lights.
+fn render_lit(
+    renderer: &mut Renderer,
+    dir: &std::path::Path,
+    extras: &Value,
+    lights: &[TestLight],
+) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<String>) {
     let project = common::project();
     let text = atelier::scene::generate::sphere_study_gltf(
         extras,
         [ALBEDO[0] as f32, ALBEDO[1] as f32, ALBEDO[2] as f32, 1.0],
     );
-    std::fs::write(dir.join("study.gltf"), text).unwrap();
+    let mut doc: Value = serde_json::from_str(&text).unwrap();
+    if !lights.is_empty() {
+        doc["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+        doc["extensions"] = json!({"KHR_lights_punctual": {"lights": lights.iter().map(|l| l.0.clone()).collect::<Vec<_>>()}});
+        for (i, (_, t, r)) in lights.iter().enumerate() {
+            doc["nodes"].as_array_mut().unwrap().push(
+                json!({"translation": t, "rotation": r, "extensions": {"KHR_lights_punctual": {"light": i}}}),
+            );
+            doc["scenes"][0]["nodes"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!(i + 1));
+        }
+    }
+    std::fs::write(dir.join("study.gltf"), serde_json::to_string(&doc).unwrap()).unwrap();
     let mut graph = common::graph(
         r#"Graph(format: 1, scene: "study.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
     );
@@ -224,4 +251,91 @@ fn specular_models_stay_finite_at_extreme_roll_offs() {
             render(&mut renderer, dir.path(), &extras);
         }
     }
+}
+
+#[test]
+fn khr_lights_light_the_sphere() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let flat = json!({"specular_model": "none", "diffuse_factor": 0.7});
+    // A directional light pointing straight down (-Y): rotate -Z onto -Y.
+    let down = [
+        -std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+    ];
+    let (color, _, mask, warnings) = render_lit(
+        &mut renderer,
+        dir.path(),
+        &flat,
+        &[(
+            json!({"type": "directional", "intensity": 1.0}),
+            [0.0, 5.0, 0.0],
+            down,
+        )],
+    );
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let covered: Vec<usize> = (0..(SIZE * SIZE) as usize)
+        .filter(|p| mask[p * 4 + 3] > 0.5)
+        .collect();
+    let (top, bottom) = (covered[0], covered[covered.len() - 1]);
+    assert!(
+        color[top * 4] > color[bottom * 4] + 0.1,
+        "top {} bottom {}",
+        color[top * 4],
+        color[bottom * 4]
+    );
+
+    // A spot aimed away from the sphere leaves it unlit: C × (1 − d_f) everywhere (eq. 4.1, L = 0).
+    let (color, _, mask, _) = render_lit(
+        &mut renderer,
+        dir.path(),
+        &flat,
+        &[(
+            json!({"type": "spot", "intensity": 50.0, "spot": {"innerConeAngle": 0.1, "outerConeAngle": 0.3}}),
+            [0.0, 0.0, 3.0],
+            [0.0, 1.0, 0.0, 0.0],
+        )],
+    );
+    for p in (0..(SIZE * SIZE) as usize).filter(|p| mask[p * 4 + 3] > 0.5) {
+        for c in 0..3 {
+            let expected = ALBEDO[c] * 0.3;
+            assert!(
+                (f64::from(color[p * 4 + c]) - expected).abs() < 2e-3,
+                "pixel {p}: {} vs {expected}",
+                color[p * 4 + c]
+            );
+        }
+    }
+
+    // The same spot turned towards the sphere lights it.
+    let (color, _, mask, _) = render_lit(
+        &mut renderer,
+        dir.path(),
+        &flat,
+        &[(
+            json!({"type": "spot", "intensity": 50.0, "spot": {"innerConeAngle": 0.1, "outerConeAngle": 0.3}}),
+            [0.0, 0.0, 3.0],
+            [0.0, 0.0, 0.0, 1.0],
+        )],
+    );
+    let lit = (0..(SIZE * SIZE) as usize)
+        .filter(|p| mask[p * 4 + 3] > 0.5)
+        .any(|p| f64::from(color[p * 4]) > ALBEDO[0] * 0.3 + 0.05);
+    assert!(lit, "a spot aimed at the sphere must light it");
+
+    // More lights than the pass evaluates: a warning.
+    let point = (
+        json!({"type": "point", "intensity": 5.0, "range": 10.0}),
+        [2.0, 2.0, 2.0],
+        [0.0, 0.0, 0.0, 1.0],
+    );
+    let (_, _, _, warnings) = render_lit(&mut renderer, dir.path(), &flat, &vec![point; 5]);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("has 5 lights; the scene pass evaluates the first 4")),
+        "{warnings:?}"
+    );
 }

@@ -4,15 +4,59 @@
 #import atelier::color::luma
 #import atelier::painterly::{lit_area, shade_area, diffuse_control, cangiante, dilute, shade_override, shade_wrap, blinn, ward, diffuse_highlight, MAX_HIGHLIGHT}
 
+// A light in view space. position.w: 0 directional, 1 point, 2 spot; direction: where the
+// light points, w: range (0: unlimited); cone: cos inner, cos outer.
+struct Light {
+    position: vec4<f32>,
+    direction: vec4<f32>,
+    color: vec4<f32>,
+    cone: vec4<f32>,
+};
+
 struct Frame {
     clip_from_world: mat4x4<f32>,
     view_from_world: mat4x4<f32>,
+    // The key light (the first): towards the light, and its colour.
     light_dir_view: vec4<f32>,
     light_color: vec4<f32>,
     ambient: vec4<f32>,
     background: vec4<f32>,
     depth: vec4<f32>,
+    lights: array<Light, 4>,
+    light_count: vec4<u32>,
 };
+
+struct LightSample {
+    // Towards the light.
+    l: vec3<f32>,
+    radiance: vec3<f32>,
+};
+
+// KHR_lights_punctual: inverse-square falloff with the range window glTF recommends, and a
+// smooth cone for spots.
+fn sample_light(light: Light, p: vec3<f32>) -> LightSample {
+    var s: LightSample;
+    if (light.position.w < 0.5) {
+        s.l = -light.direction.xyz;
+        s.radiance = light.color.rgb;
+        return s;
+    }
+    let to_light = light.position.xyz - p;
+    let dist = length(to_light);
+    s.l = to_light / max(dist, 1e-6);
+    var falloff = 1.0 / max(dist * dist, 1e-4);
+    let range = light.direction.w;
+    if (range > 0.0) {
+        let w = clamp(1.0 - pow(dist / range, 4.0), 0.0, 1.0);
+        falloff = falloff * w * w;
+    }
+    if (light.position.w > 1.5) {
+        let cd = dot(-s.l, light.direction.xyz);
+        falloff = falloff * smoothstep(light.cone.y, max(light.cone.x, light.cone.y + 1e-4), cd);
+    }
+    s.radiance = light.color.rgb * falloff;
+    return s;
+}
 
 struct Object {
     world_from_mesh: mat4x4<f32>,
@@ -104,9 +148,35 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     if (object.flags.x != 0u) {
         albedo = albedo * textureSample(base_color_texture, base_color_sampler, in.uv);
     }
-    let l = safe_normalize(frame.light_dir_view.xyz, vec3<f32>(0.0, 0.0, 1.0));
-    let ndotl = dot(n, l);
-    let light = frame.ambient.rgb + frame.light_color.rgb * max(ndotl, 0.0);
+    let view_dir = safe_normalize(-in.view_position, vec3<f32>(0.0, 0.0, 1.0));
+    let t_raw = dp1 * duv2.y - dp2 * duv1.y;
+    let fallback = safe_normalize(cross(n, vec3<f32>(0.0, 1.0, 0.0)), vec3<f32>(1.0, 0.0, 0.0));
+    let tangent = safe_normalize(t_raw - n * dot(n, t_raw), fallback);
+    let bitangent = cross(n, tangent);
+    // L: ambient plus every light's saturated N.L; the highlights of every light.
+    var light = frame.ambient.rgb;
+    var highlights = vec3<f32>(0.0);
+    var ndotl = 0.0;
+    let count = min(frame.light_count.x, 4u);
+    for (var i = 0u; i < count; i = i + 1u) {
+        let s = sample_light(frame.lights[i], in.view_position);
+        let nl = dot(n, s.l);
+        if (i == 0u) {
+            // The painterly wraps follow the key light.
+            ndotl = nl;
+        }
+        light = light + s.radiance * max(nl, 0.0);
+        let h = safe_normalize(s.l + view_dir, n);
+        var spec = 0.0;
+        if (object.flags.z == 1u) {
+            spec = blinn(n, h, object.dilute_terms.z);
+        } else if (object.flags.z == 2u) {
+            spec = ward(n, h, s.l, view_dir, tangent, bitangent, object.specular_terms.y, object.specular_terms.z);
+        }
+        spec = diffuse_highlight(min(spec, MAX_HIGHLIGHT), object.dilute_terms.w) * select(0.0, 1.0, nl > 0.0);
+        highlights = highlights + s.radiance * spec;
+    }
+    highlights = min(highlights * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0)), vec3<f32>(MAX_HIGHLIGHT));
 
     let diffuse_factor = object.light_terms.x;
     let shade = object.shade_color.rgb;
@@ -122,28 +192,12 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
         color = shade_wrap(c * d, shade, shade_area(ndotl, object.light_terms.y));
     }
 
-    let view_dir = safe_normalize(-in.view_position, vec3<f32>(0.0, 0.0, 1.0));
-    let h = safe_normalize(l + view_dir, n);
-    var highlight = 0.0;
-    if (object.flags.z == 1u) {
-        highlight = blinn(n, h, object.dilute_terms.z);
-    } else if (object.flags.z == 2u) {
-        let t_raw = dp1 * duv2.y - dp2 * duv1.y;
-        let fallback = safe_normalize(cross(n, vec3<f32>(0.0, 1.0, 0.0)), vec3<f32>(1.0, 0.0, 0.0));
-        let t = safe_normalize(t_raw - n * dot(n, t_raw), fallback);
-        let b = cross(n, t);
-        highlight = ward(n, h, l, view_dir, t, b, object.specular_terms.y, object.specular_terms.z);
-    }
-    highlight = diffuse_highlight(min(highlight, MAX_HIGHLIGHT), object.dilute_terms.w)
-        * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0))
-        * select(0.0, 1.0, ndotl > 0.0);
-
     var out: Surface;
     out.color = vec4<f32>(color, 1.0);
     // Diffuse target: D of eq. 4.1; alpha: the shade amount (MNPR's inverse N.L term).
     out.diffuse = vec4<f32>(d, max(-ndotl, 0.0) * luma(frame.light_color.rgb));
     // Alpha of the specular target is the surface mask, as in MNPR.
-    out.specular = vec4<f32>(frame.light_color.rgb * highlight, 1.0);
+    out.specular = vec4<f32>(highlights, 1.0);
     out.depth = -in.view_position.z;
     out.normal = vec4<f32>(n, 1.0);
     return out;

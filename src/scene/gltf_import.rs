@@ -2,7 +2,7 @@
 //! is an error naming the file and the element, never a panic or an out-of-bounds read.
 
 use super::material::Painterly;
-use super::{CONTROL_ATTRIBUTES, Camera, Material, Mesh, Scene, Texture, Vertex};
+use super::{CONTROL_ATTRIBUTES, Camera, Light, LightKind, Material, Mesh, Scene, Texture, Vertex};
 use glam::{Mat4, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -339,6 +339,7 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
     }
 
     let mut meshes = Vec::new();
+    let mut lights = Vec::new();
     let mut camera = None;
     let scene = doc
         .default_scene()
@@ -378,6 +379,47 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
                 }
             }
         }
+        if let Some(light) = node.light() {
+            use gltf::khr_lights_punctual::Kind;
+            let kind = match light.kind() {
+                Kind::Directional => LightKind::Directional,
+                Kind::Point => LightKind::Point,
+                Kind::Spot {
+                    inner_cone_angle,
+                    outer_cone_angle,
+                } => {
+                    let outer = outer_cone_angle.clamp(1e-3, std::f32::consts::FRAC_PI_2);
+                    let inner = inner_cone_angle.clamp(0.0, outer - 1e-4);
+                    LightKind::Spot {
+                        inner_cos: inner.cos(),
+                        outer_cos: outer.cos(),
+                    }
+                }
+            };
+            let c = light.color();
+            let intensity = light.intensity();
+            if !(intensity.is_finite() && c.iter().all(|v| v.is_finite())) {
+                return Err(err(
+                    file,
+                    format!(
+                        "light {}: colour and intensity must be finite",
+                        light.index()
+                    ),
+                ));
+            }
+            let position = world.transform_point3(Vec3::ZERO);
+            let direction = world
+                .transform_vector3(Vec3::NEG_Z)
+                .try_normalize()
+                .unwrap_or(Vec3::NEG_Z);
+            lights.push(Light {
+                kind,
+                color: [c[0] * intensity, c[1] * intensity, c[2] * intensity],
+                range: light.range().filter(|r| r.is_finite() && *r > 0.0),
+                position,
+                direction,
+            });
+        }
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
                 meshes.push(read_primitive(&buffers, &mesh, &prim, world, file)?);
@@ -390,6 +432,13 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
     }
     if meshes.is_empty() {
         return Err(err(file, "the scene has no triangle meshes"));
+    }
+    if lights.len() > super::MAX_LIGHTS {
+        warnings.push(format!(
+            "the scene has {} lights; the scene pass evaluates the first {}",
+            lights.len(),
+            super::MAX_LIGHTS
+        ));
     }
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
@@ -429,6 +478,7 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
         camera,
         camera_from_file,
         bounds: (min, max),
+        lights,
         warnings: warnings
             .into_iter()
             .map(|w| format!("{file}: {w}"))

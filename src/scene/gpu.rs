@@ -20,6 +20,23 @@ struct FrameUniform {
     background: [f32; 4],
     /// x: far plane (background depth)
     depth: [f32; 4],
+    lights: [GpuLight; super::MAX_LIGHTS],
+    /// x: number of lights in use
+    light_count: [u32; 4],
+}
+
+/// A light in view space (`Light` in scene.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuLight {
+    /// xyz: position; w: 0 directional, 1 point, 2 spot
+    position: [f32; 4],
+    /// xyz: the direction the light points; w: range (0: unlimited)
+    direction: [f32; 4],
+    /// rgb: colour × intensity
+    color: [f32; 4],
+    /// x: cos inner cone, y: cos outer cone
+    cone: [f32; 4],
 }
 
 #[repr(C)]
@@ -56,6 +73,7 @@ pub struct SceneGpu {
     object_layout: wgpu::BindGroupLayout,
     pipelines: HashMap<(u64, String, Vec<Option<TargetFormat>>), wgpu::RenderPipeline>,
     pub camera: super::Camera,
+    lights: Vec<super::Light>,
 }
 
 fn param_f32(params: &BTreeMap<String, ParamValue>, name: &str, default: f32) -> f32 {
@@ -273,6 +291,12 @@ impl SceneGpu {
             object_layout,
             pipelines: HashMap::new(),
             camera: scene.camera,
+            lights: scene
+                .lights
+                .iter()
+                .take(super::MAX_LIGHTS)
+                .copied()
+                .collect(),
         })
     }
 
@@ -391,19 +415,65 @@ impl SceneGpu {
         let aspect = size.0 as f32 / size.1.max(1) as f32;
         let view = camera.view();
         let proj = camera.projection(aspect);
-        // Default key light: above and to the left of the camera, so the visible side is lit.
-        let light_view = Vec3::new(-0.45, 0.75, 0.5).normalize();
+        // Without KHR lights: a default key light above and to the left of the camera, so the
+        // visible side is lit.
         let intensity = param_f32(params, "light_intensity", 1.0);
         let ambient = param_f32(params, "ambient", 0.25);
         let background = param_color(params, "background", [0.9, 0.88, 0.84]);
+        let mut lights = [GpuLight::default(); super::MAX_LIGHTS];
+        let count = if self.lights.is_empty() {
+            let towards = Vec3::new(-0.45, 0.75, 0.5).normalize();
+            lights[0] = GpuLight {
+                position: [0.0, 0.0, 0.0, 0.0],
+                direction: [-towards.x, -towards.y, -towards.z, 0.0],
+                color: [intensity, intensity, intensity, 0.0],
+                cone: [1.0, 0.0, 0.0, 0.0],
+            };
+            1
+        } else {
+            for (slot, l) in lights.iter_mut().zip(&self.lights) {
+                let p = view.transform_point3(l.position);
+                let d = view
+                    .transform_vector3(l.direction)
+                    .try_normalize()
+                    .unwrap_or(Vec3::NEG_Z);
+                let (kind, cone) = match l.kind {
+                    super::LightKind::Directional => (0.0, [1.0, 0.0]),
+                    super::LightKind::Point => (1.0, [1.0, 0.0]),
+                    super::LightKind::Spot {
+                        inner_cos,
+                        outer_cos,
+                    } => (2.0, [inner_cos, outer_cos]),
+                };
+                *slot = GpuLight {
+                    position: [p.x, p.y, p.z, kind],
+                    direction: [d.x, d.y, d.z, l.range.unwrap_or(0.0)],
+                    color: [
+                        l.color[0] * intensity,
+                        l.color[1] * intensity,
+                        l.color[2] * intensity,
+                        0.0,
+                    ],
+                    cone: [cone[0], cone[1], 0.0, 0.0],
+                };
+            }
+            self.lights.len()
+        };
+        let key = Vec3::new(
+            -lights[0].direction[0],
+            -lights[0].direction[1],
+            -lights[0].direction[2],
+        );
         let frame = FrameUniform {
             clip_from_world: (proj * view).to_cols_array_2d(),
             view_from_world: view.to_cols_array_2d(),
-            light_dir_view: [light_view.x, light_view.y, light_view.z, 0.0],
-            light_color: [intensity, intensity, intensity, 0.0],
+            light_dir_view: [key.x, key.y, key.z, 0.0],
+            light_color: lights[0].color,
             ambient: [ambient, ambient, ambient, 0.0],
             background: [background[0], background[1], background[2], 1.0],
             depth: [camera.zfar, camera.znear, 0.0, 0.0],
+            lights,
+            light_count: [count as u32, 0, 0, 0],
         };
         let frame_buffer = ctx
             .device

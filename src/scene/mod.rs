@@ -103,6 +103,33 @@ impl Camera {
     }
 }
 
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LightKind {
+    Directional,
+    Point,
+    /// Cosines of the inner and outer cone angles.
+    Spot {
+        inner_cos: f32,
+        outer_cos: f32,
+    },
+}
+
+/// A KHR_lights_punctual light placed in the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Linear colour × intensity.
+    pub color: [f32; 3],
+    /// Distance where point and spot lights reach zero (`None`: unlimited).
+    pub range: Option<f32>,
+    /// World position (point, spot) and the direction the light points (directional, spot).
+    pub position: Vec3,
+    pub direction: Vec3,
+}
+
+/// Lights the scene pass evaluates; more are ignored with a warning.
+pub const MAX_LIGHTS: usize = 4;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     pub meshes: Vec<Mesh>,
@@ -112,6 +139,8 @@ pub struct Scene {
     /// Whether the camera came from the file (else it frames the bounds).
     pub camera_from_file: bool,
     pub bounds: (Vec3, Vec3),
+    /// KHR_lights_punctual lights (empty: the scene pass uses its default key light).
+    pub lights: Vec<Light>,
     /// Problems that did not stop the import (unknown material keys, …).
     pub warnings: Vec<String>,
 }
