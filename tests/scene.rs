@@ -35,7 +35,14 @@ fn shipped_scene_is_the_generators_output() {
 fn generated_scene_imports_with_controls_and_camera() {
     let bytes = generate::still_life_gltf();
     let scene = load_from_bytes(bytes.as_bytes(), Path::new("."), "still_life.gltf").unwrap();
-    assert_eq!(scene.meshes.len(), 4);
+    assert_eq!(scene.meshes.len(), 5);
+    let proxies: Vec<&str> = scene
+        .meshes
+        .iter()
+        .filter(|m| m.proxy.is_some())
+        .map(|m| m.name.as_str())
+        .collect();
+    assert_eq!(proxies, ["bleed_proxy"]);
     assert!(scene.camera_from_file);
     let sphere = scene.meshes.iter().find(|m| m.name == "sphere").unwrap();
     assert!(

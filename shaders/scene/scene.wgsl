@@ -2,6 +2,7 @@
 // painterly material of thesis chapter 4, and the four signed control maps of thesis
 // Table 6.1 (entry `fs_control`).
 #import atelier::color::luma
+#import atelier::noise::simplex3
 #import atelier::painterly::{lit_area, shade_area, diffuse_control, cangiante, dilute, shade_override, shade_wrap, blinn, ward, diffuse_highlight, MAX_HIGHLIGHT}
 
 // A light in view space. position.w: 0 directional, 1 point, 2 spot; direction: where the
@@ -70,8 +71,11 @@ struct Object {
     light_terms: vec4<f32>,
     // d, d_w, specular roll-off, specular diffusion
     dilute_terms: vec4<f32>,
-    // specular transparency, Ward roll-off u, v
+    // specular transparency, Ward roll-off u, v, proxy feather
     specular_terms: vec4<f32>,
+    // Per control channel (Table 6.1 order): intensity / 100 (0: off), scale, offset,
+    // mode (1: 2D over the UVs, 2: 3D in object space).
+    noise: array<vec4<f32>, 12>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -98,6 +102,7 @@ struct VertexOut {
     @location(4) substrate: vec4<f32>,
     @location(5) edge: vec4<f32>,
     @location(6) abstraction: vec4<f32>,
+    @location(7) object_position: vec3<f32>,
 };
 
 @vertex
@@ -113,6 +118,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.substrate = v.substrate;
     out.edge = v.edge;
     out.abstraction = v.abstraction;
+    out.object_position = v.position;
     return out;
 }
 
@@ -210,12 +216,60 @@ struct Control {
     @location(3) abstraction: vec4<f32>,
 };
 
+// N of M_fx = N + M + P: noise per channel, in object space so it moves with the object.
+fn channel_noise(c: u32, object_position: vec3<f32>, uv: vec2<f32>) -> f32 {
+    let n = object.noise[c];
+    if (n.w < 0.5) {
+        return 0.0;
+    }
+    var p: vec3<f32>;
+    if (n.w > 1.5) {
+        // MNPR scales world positions by 0.25 before the noise scale.
+        p = object_position * 0.25 * n.y;
+    } else {
+        p = vec3<f32>(uv * n.y, 0.0);
+    }
+    return simplex3(p) * n.x + n.z;
+}
+
+fn controls(in: VertexOut) -> Control {
+    var m = array<vec4<f32>, 4>(in.pigment, in.substrate, in.edge, in.abstraction);
+    for (var map = 0u; map < 4u; map = map + 1u) {
+        for (var ch = 0u; ch < 3u; ch = ch + 1u) {
+            m[map][ch] = m[map][ch] + channel_noise(map * 3u + ch, in.object_position, in.uv);
+        }
+    }
+    var out: Control;
+    out.pigment = m[0];
+    out.substrate = m[1];
+    out.edge = m[2];
+    out.abstraction = m[3];
+    return out;
+}
+
 @fragment
 fn fs_control(in: VertexOut) -> Control {
-    var out: Control;
-    out.pigment = in.pigment;
-    out.substrate = in.substrate;
-    out.edge = in.edge;
-    out.abstraction = in.abstraction;
-    return out;
+    return controls(in);
+}
+
+// P of M_fx = N + M + P: a proxy's controls, faded where it turns away from the camera and
+// masked by its material's base colour texture (the cookie), added into the maps.
+@fragment
+fn fs_proxy(in: VertexOut) -> Control {
+    var c = controls(in);
+    let n = safe_normalize(in.view_normal, vec3<f32>(0.0, 0.0, 1.0));
+    let v = safe_normalize(-in.view_position, vec3<f32>(0.0, 0.0, 1.0));
+    let feather = object.specular_terms.w;
+    var w = 1.0;
+    if (feather > 1e-4) {
+        w = clamp(abs(dot(n, v)) / feather, 0.0, 1.0);
+    }
+    if (object.flags.x != 0u) {
+        w = w * luma(textureSample(base_color_texture, base_color_sampler, in.uv).rgb);
+    }
+    c.pigment = c.pigment * w;
+    c.substrate = c.substrate * w;
+    c.edge = c.edge * w;
+    c.abstraction = c.abstraction * w;
+    return c;
 }

@@ -21,6 +21,8 @@ struct Shape {
     material: usize,
     translation: Vec3,
     rotation: Quat,
+    /// Some(feather): a proxy that writes only the control maps.
+    proxy: Option<f32>,
 }
 
 fn uv_sphere(radius: f32, rings: u32, segments: u32) -> Geometry {
@@ -128,6 +130,7 @@ fn still_life_shapes() -> Vec<Shape> {
         material: 0,
         translation: Vec3::new(0.0, -0.1, 0.0),
         rotation: Quat::IDENTITY,
+        proxy: None,
     });
     // Sphere: edge intensity grows towards the top, pigment density varies in bands.
     let (p, n, t, i) = uv_sphere(1.0, 24, 48);
@@ -149,6 +152,7 @@ fn still_life_shapes() -> Vec<Shape> {
         material: 1,
         translation: Vec3::new(-1.3, 1.0, 0.3),
         rotation: Quat::IDENTITY,
+        proxy: None,
     });
     // Box: substrate distortion on the left half, colour bleeding on its top face.
     let (p, n, t, i) = cuboid(Vec3::splat(1.5));
@@ -170,6 +174,7 @@ fn still_life_shapes() -> Vec<Shape> {
         material: 2,
         translation: Vec3::new(1.4, 0.75, -0.6),
         rotation: Quat::from_rotation_y(0.6),
+        proxy: None,
     });
     // Cylinder: diluted pigment (negative density) and thinner edges.
     let (p, n, t, i) = cylinder(0.55, 2.2, 40);
@@ -185,48 +190,134 @@ fn still_life_shapes() -> Vec<Shape> {
         material: 3,
         translation: Vec3::new(0.3, 1.1, -2.0),
         rotation: Quat::IDENTITY,
+        proxy: None,
+    });
+    // Proxy: a soft sphere between the box and the vase that makes colours bleed and edges
+    // darken where it overlaps them (it renders only into the control maps).
+    let (p, n, t, i) = uv_sphere(0.9, 16, 32);
+    let abstraction = p.iter().map(|_| [0.0, 0.0, 0.8, 0.0]).collect();
+    let edge = p.iter().map(|_| [0.5, 0.0, 0.0, 0.0]).collect();
+    shapes.push(Shape {
+        name: "bleed_proxy",
+        positions: p,
+        normals: n,
+        uvs: t,
+        indices: i,
+        controls: [None, None, Some(edge), Some(abstraction)],
+        material: 4,
+        translation: Vec3::new(1.0, 1.2, -1.3),
+        rotation: Quat::IDENTITY,
+        proxy: Some(0.5),
     });
     shapes
+}
+
+/// A proxy for [`sphere_study_gltf_with`]: a sphere that writes only the control maps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyProxy {
+    pub center: [f32; 3],
+    pub radius: f32,
+    /// Constant `_CTRL_*` values (pigment, substrate, edge, abstraction).
+    pub controls: [[f32; 4]; 4],
+    pub feather: f32,
 }
 
 /// A sphere study: one UV sphere with the given material `extras` (none when `Null`) and no
 /// camera (the importer frames it). Tests use it to check the painterly equations.
 pub fn sphere_study_gltf(extras: &Value, base_color: [f32; 4]) -> String {
+    sphere_study_gltf_with(extras, base_color, None, None)
+}
+
+/// The sphere study with constant control attributes and an optional proxy.
+pub fn sphere_study_gltf_with(
+    extras: &Value,
+    base_color: [f32; 4],
+    controls: Option<[[f32; 4]; 4]>,
+    proxy: Option<StudyProxy>,
+) -> String {
     use base64::Engine;
-    let (p, n, t, i) = uv_sphere(1.0, 32, 64);
     let mut bin: Vec<u8> = Vec::new();
-    let floats = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
     let mut views = Vec::new();
-    let mut push = |data: Vec<u8>| {
+    let mut accessors = Vec::new();
+    let mut push = |bin: &mut Vec<u8>, data: Vec<u8>, count: usize, kind: &str, component: u32| {
         while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len()}));
         bin.extend(data);
-        views.len() - 1
+        accessors.push(json!({"bufferView": views.len() - 1, "componentType": component, "count": count, "type": kind}));
+        accessors.len() - 1
     };
-    let vp = push(floats(&p.concat()));
-    let vn = push(floats(&n.concat()));
-    let vt = push(floats(&t.concat()));
-    let vi = push(i.iter().flat_map(|x| (*x as u16).to_le_bytes()).collect());
-    let count = p.len();
+    let floats = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    let mut add_sphere = |bin: &mut Vec<u8>,
+                          radius: f32,
+                          controls: Option<[[f32; 4]; 4]>,
+                          material: usize| {
+        let (p, n, t, i) = uv_sphere(radius, 32, 64);
+        let count = p.len();
+        let mut attributes = serde_json::Map::new();
+        let ap = push(bin, floats(&p.concat()), count, "VEC3", 5126);
+        attributes.insert("POSITION".into(), json!(ap));
+        attributes.insert(
+            "NORMAL".into(),
+            json!(push(bin, floats(&n.concat()), count, "VEC3", 5126)),
+        );
+        attributes.insert(
+            "TEXCOORD_0".into(),
+            json!(push(bin, floats(&t.concat()), count, "VEC2", 5126)),
+        );
+        if let Some(c) = controls {
+            for (k, name) in CONTROL_ATTRIBUTES.iter().enumerate() {
+                let values: Vec<f32> = (0..count).flat_map(|_| c[k]).collect();
+                attributes.insert(
+                    (*name).into(),
+                    json!(push(bin, floats(&values), count, "VEC4", 5126)),
+                );
+            }
+        }
+        let idx = push(
+            bin,
+            i.iter().flat_map(|x| (*x as u16).to_le_bytes()).collect(),
+            i.len(),
+            "SCALAR",
+            5123,
+        );
+        meshes.push(json!({"primitives": [{"attributes": Value::Object(attributes), "indices": idx, "material": material}]}));
+        (meshes.len() - 1, radius)
+    };
+    let (m0, _) = add_sphere(&mut bin, 1.0, controls, 0);
+    nodes.push(json!({"name": "sphere", "mesh": m0}));
+    if let Some(px) = proxy {
+        let (m1, _) = add_sphere(&mut bin, px.radius, Some(px.controls), 1);
+        nodes.push(json!({"name": "proxy", "mesh": m1, "translation": px.center, "extras": {"proxy": true, "feather": px.feather}}));
+    }
     let mut material = json!({"name": "study", "pbrMetallicRoughness": {"baseColorFactor": base_color, "metallicFactor": 0.0}});
     if !extras.is_null() {
         material["extras"] = extras.clone();
     }
+    let proxy_material =
+        json!({"name": "proxy", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0]}});
+    // POSITION accessors need bounds (glTF requires min/max on positions).
+    for mesh in &meshes {
+        let a = mesh["primitives"][0]["attributes"]["POSITION"]
+            .as_u64()
+            .unwrap_or(0) as usize;
+        if let Some(acc) = accessors.get_mut(a) {
+            acc["min"] = json!([-1.0, -1.0, -1.0]);
+            acc["max"] = json!([1.0, 1.0, 1.0]);
+        }
+    }
+    let node_ids: Vec<usize> = (0..nodes.len()).collect();
     let doc = json!({
         "asset": {"version": "2.0", "generator": "atelier scene generator (src/scene/generate.rs)"},
         "scene": 0,
-        "scenes": [{"nodes": [0]}],
-        "nodes": [{"name": "sphere", "mesh": 0}],
-        "meshes": [{"name": "sphere", "primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}],
-        "materials": [material],
-        "accessors": [
-            {"bufferView": vp, "componentType": 5126, "count": count, "type": "VEC3", "min": [-1.0, -1.0, -1.0], "max": [1.0, 1.0, 1.0]},
-            {"bufferView": vn, "componentType": 5126, "count": count, "type": "VEC3"},
-            {"bufferView": vt, "componentType": 5126, "count": count, "type": "VEC2"},
-            {"bufferView": vi, "componentType": 5123, "count": i.len(), "type": "SCALAR"}
-        ],
+        "scenes": [{"nodes": node_ids}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": [material, proxy_material],
+        "accessors": accessors,
         "bufferViews": views,
         "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bin))}],
     });
@@ -322,12 +413,16 @@ pub fn still_life_gltf() -> String {
             "name": shape.name,
             "primitives": [{"attributes": Value::Object(attributes), "indices": accessors.len() - 1, "material": shape.material}]
         }));
-        nodes.push(json!({
+        let mut node = json!({
             "name": shape.name,
             "mesh": k,
             "translation": shape.translation.to_array(),
             "rotation": shape.rotation.to_array(),
-        }));
+        });
+        if let Some(feather) = shape.proxy {
+            node["extras"] = json!({"proxy": true, "feather": feather});
+        }
+        nodes.push(node);
     }
     let eye = Vec3::new(4.4, 4.6, 9.6);
     let target = Vec3::new(0.0, 0.6, -0.6);
@@ -347,12 +442,14 @@ pub fn still_life_gltf() -> String {
             {"name": "orange", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.32, 0.08, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.4},
              "extras": {"diffuse_factor": 0.6, "cangiante": 0.2, "cangiante_wrap": 1.0, "dilute": 0.6, "dilute_wrap": 1.0,
                         "shade_wrap": 0.4, "shade_color": [0.3, 0.06, 0.12], "specular_model": "blinn",
-                        "specular_roll_off": 0.25, "specular_diffusion": 0.3, "specular_transparency": 0.4}},
+                        "specular_roll_off": 0.25, "specular_diffusion": 0.3, "specular_transparency": 0.4,
+                        "noise": {"pigment.density": {"intensity": 25.0, "scale": 2.0, "mode": "3d"}}}},
             {"name": "blue_box", "pbrMetallicRoughness": {"baseColorFactor": [0.12, 0.25, 0.6, 1.0], "metallicFactor": 0.0},
              "extras": {"diffuse_factor": 0.5, "shade_override": true, "shade_color": [0.04, 0.06, 0.25], "dilute": 0.4, "dilute_wrap": 0.8}},
             {"name": "green_vase", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.45, 0.25, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5},
              "extras": {"diffuse_factor": 0.7, "dilute": 0.5, "dilute_wrap": 0.7, "specular_model": "ward",
-                        "roll_off_u": 0.34, "roll_off_v": 0.05, "specular_transparency": 0.5}}
+                        "roll_off_u": 0.34, "roll_off_v": 0.05, "specular_transparency": 0.5}},
+            {"name": "proxy", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0]}}
         ],
         "textures": [{"source": 0, "sampler": 0}],
         "samplers": [{"magFilter": 9729, "minFilter": 9729}],

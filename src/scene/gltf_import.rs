@@ -420,9 +420,32 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
                 direction,
             });
         }
+        let mut proxy = None;
+        if let Some(raw) = node.extras() {
+            match serde_json::from_str::<serde_json::Value>(raw.get()) {
+                Ok(v) => {
+                    if v.get("proxy").and_then(serde_json::Value::as_bool) == Some(true) {
+                        let feather = v
+                            .get("feather")
+                            .and_then(serde_json::Value::as_f64)
+                            .filter(|f| f.is_finite())
+                            .unwrap_or(0.0);
+                        proxy = Some(super::Proxy {
+                            feather: (feather as f32).clamp(0.0, 1.0),
+                        });
+                    }
+                }
+                Err(e) => warnings.push(format!(
+                    "node {}: extras are not JSON ({e}); ignored",
+                    node.index()
+                )),
+            }
+        }
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
-                meshes.push(read_primitive(&buffers, &mesh, &prim, world, file)?);
+                let mut m = read_primitive(&buffers, &mesh, &prim, world, file)?;
+                m.proxy = proxy;
+                meshes.push(m);
             }
         }
         let children: Vec<gltf::Node> = node.children().collect();
@@ -430,8 +453,8 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
             stack.push((child, world, depth + 1));
         }
     }
-    if meshes.is_empty() {
-        return Err(err(file, "the scene has no triangle meshes"));
+    if meshes.iter().all(|m| m.proxy.is_some()) {
+        return Err(err(file, "the scene has no triangle meshes (only proxies)"));
     }
     if lights.len() > super::MAX_LIGHTS {
         warnings.push(format!(
@@ -442,7 +465,7 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
     }
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
-    for m in &meshes {
+    for m in meshes.iter().filter(|m| m.proxy.is_none()) {
         for v in &m.vertices {
             let p = m.world_from_mesh.transform_point3(Vec3::from(v.position));
             min = min.min(p);
@@ -601,6 +624,7 @@ fn read_primitive(
         .collect();
     Ok(Mesh {
         name,
+        proxy: None,
         vertices,
         indices,
         material: prim.material().index(),

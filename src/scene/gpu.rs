@@ -55,11 +55,14 @@ struct ObjectUniform {
     light_terms: [f32; 4],
     /// d, d_w, specular roll-off, specular diffusion
     dilute_terms: [f32; 4],
-    /// specular transparency, Ward roll-off u, v, unused
+    /// specular transparency, Ward roll-off u, v, proxy feather
     specular_terms: [f32; 4],
+    /// Per control channel: intensity / 100 (0 when off), scale, offset, mode (1 2D, 2 3D).
+    noise: [[f32; 4]; 12],
 }
 
 struct GpuMesh {
+    proxy: bool,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     count: u32,
@@ -229,7 +232,7 @@ impl SceneGpu {
                     u32::from(material.base_color_texture.is_some()),
                     u32::from(p.shade_override),
                     model,
-                    0,
+                    u32::from(mesh.proxy.is_some()),
                 ],
                 shade_color: rgb(p.shade_color),
                 paper_color: rgb(p.paper_color),
@@ -245,7 +248,24 @@ impl SceneGpu {
                     p.specular_roll_off,
                     p.specular_diffusion,
                 ],
-                specular_terms: [p.specular_transparency, p.roll_off_u, p.roll_off_v, 0.0],
+                specular_terms: [
+                    p.specular_transparency,
+                    p.roll_off_u,
+                    p.roll_off_v,
+                    mesh.proxy.map(|x| x.feather).unwrap_or(0.0),
+                ],
+                noise: p.noise.map(|n| {
+                    if n.enabled {
+                        [
+                            n.intensity / 100.0,
+                            n.scale,
+                            n.offset,
+                            if n.three_d { 2.0 } else { 1.0 },
+                        ]
+                    } else {
+                        [0.0; 4]
+                    }
+                }),
             };
             let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("scene object"),
@@ -271,6 +291,7 @@ impl SceneGpu {
                 ],
             });
             meshes.push(GpuMesh {
+                proxy: mesh.proxy.is_some(),
                 vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(&mesh.name),
                     contents: bytemuck::cast_slice(&mesh.vertices),
@@ -307,6 +328,8 @@ impl SceneGpu {
         entry: &str,
         writes: &[Option<TargetFormat>],
     ) -> Result<&wgpu::RenderPipeline, GpuError> {
+        // Proxies add into the control maps, facing the camera, without depth.
+        let proxy = entry == "fs_proxy";
         let key = (
             shader.composed.source_hash,
             entry.to_string(),
@@ -322,7 +345,18 @@ impl SceneGpu {
                 .map(|w| {
                     w.map(|f| wgpu::ColorTargetState {
                         format: texture_format(f),
-                        blend: None,
+                        blend: proxy.then_some(wgpu::BlendState {
+                            color: wgpu::BlendComponent {
+                                src_factor: wgpu::BlendFactor::One,
+                                dst_factor: wgpu::BlendFactor::One,
+                                operation: wgpu::BlendOperation::Add,
+                            },
+                            alpha: wgpu::BlendComponent {
+                                src_factor: wgpu::BlendFactor::One,
+                                dst_factor: wgpu::BlendFactor::One,
+                                operation: wgpu::BlendOperation::Add,
+                            },
+                        }),
                         write_mask: wgpu::ColorWrites::ALL,
                     })
                 })
@@ -491,6 +525,13 @@ impl SceneGpu {
             }],
         });
         let pipeline = self.pipeline(ctx, shader, entry, &writes)?.clone();
+        let control = entry == "fs_control";
+        let has_proxies = self.meshes.iter().any(|m| m.proxy);
+        let proxy_pipeline = if control && has_proxies {
+            Some(self.pipeline(ctx, shader, "fs_proxy", &writes)?.clone())
+        } else {
+            None
+        };
         let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = targets
             .iter()
             .map(|t| {
@@ -527,11 +568,22 @@ impl SceneGpu {
         });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame_group, &[]);
-        for mesh in &self.meshes {
+        // Objects first (M + N), then proxies added on top (P); proxies never reach colour
+        // or depth.
+        for mesh in self.meshes.iter().filter(|m| !m.proxy) {
             pass.set_bind_group(1, &mesh.bind_group, &[]);
             pass.set_vertex_buffer(0, mesh.vertices.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..mesh.count, 0, 0..1);
+        }
+        if let Some(p) = &proxy_pipeline {
+            pass.set_pipeline(p);
+            for mesh in self.meshes.iter().filter(|m| m.proxy) {
+                pass.set_bind_group(1, &mesh.bind_group, &[]);
+                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.count, 0, 0..1);
+            }
         }
         Ok(())
     }

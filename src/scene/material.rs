@@ -44,10 +44,53 @@ pub struct Painterly {
     pub specular_diffusion: f32,
     /// 0 full highlight, 1 none.
     pub specular_transparency: f32,
+    /// Per control channel (`CHANNELS` order).
+    pub noise: [ChannelNoise; 12],
+}
+
+/// The twelve control channels of thesis Table 6.1, in G-buffer order (map.channel).
+pub const CHANNELS: [&str; 12] = [
+    "pigment.variation",
+    "pigment.application",
+    "pigment.density",
+    "substrate.distortion",
+    "substrate.u_inclination",
+    "substrate.v_inclination",
+    "edge.intensity",
+    "edge.width",
+    "edge.transition",
+    "abstraction.detail",
+    "abstraction.shape",
+    "abstraction.blending",
+];
+
+/// Procedural noise added to one control channel (thesis 6.1.2, NoiseFX): simplex noise in
+/// object space (3D) or over the UVs (2D), times `intensity` / 100, plus `offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelNoise {
+    pub enabled: bool,
+    pub three_d: bool,
+    pub intensity: f32,
+    pub scale: f32,
+    pub offset: f32,
+}
+
+impl Default for ChannelNoise {
+    fn default() -> Self {
+        // MNPR's defaults: intensity 10, scale 1, no shift, 3D, off.
+        ChannelNoise {
+            enabled: false,
+            three_d: true,
+            intensity: 10.0,
+            scale: 1.0,
+            offset: 0.0,
+        }
+    }
 }
 
 /// Keys accepted in a material's `extras`.
 pub const KEYS: &[&str] = &[
+    "noise",
     "diffuse_factor",
     "shade_color",
     "shade_override",
@@ -66,6 +109,53 @@ pub const KEYS: &[&str] = &[
 ];
 
 impl Painterly {
+    /// `"noise": {"pigment.density": {"intensity": 20, "scale": 2, "offset": 0.1, "mode": "3d"}}`
+    fn apply_noise(&mut self, value: &Value, material: &str) -> Vec<String> {
+        let mut warnings = Vec::new();
+        let Some(map) = value.as_object() else {
+            warnings.push(format!(
+                "material `{material}`: `noise` must map channels to settings; ignored"
+            ));
+            return warnings;
+        };
+        for (channel, settings) in map {
+            let Some(c) = CHANNELS.iter().position(|n| n == channel) else {
+                warnings.push(format!(
+                    "material `{material}`: unknown noise channel `{channel}` ignored (channels: {})",
+                    CHANNELS.join(", ")
+                ));
+                continue;
+            };
+            let n = &mut self.noise[c];
+            n.enabled = true;
+            let Some(fields) = settings.as_object() else {
+                warnings.push(format!(
+                    "material `{material}`: noise `{channel}` must be an object; ignored"
+                ));
+                n.enabled = false;
+                continue;
+            };
+            for (k, v) in fields {
+                let num = v.as_f64().filter(|x| x.is_finite()).map(|x| x as f32);
+                match (k.as_str(), num) {
+                    ("intensity", Some(x)) => n.intensity = x,
+                    ("scale", Some(x)) => n.scale = x,
+                    ("offset", Some(x)) => n.offset = x,
+                    ("mode", _) => match v.as_str() {
+                        Some("2d") => n.three_d = false,
+                        Some("3d") => n.three_d = true,
+                        _ => warnings.push(format!("material `{material}`: noise `{channel}`.mode must be \"2d\" or \"3d\"; ignored")),
+                    },
+                    ("enabled", _) => n.enabled = v.as_bool().unwrap_or(true),
+                    _ => warnings.push(format!(
+                        "material `{material}`: noise `{channel}`: unknown or non-numeric setting `{k}` ignored (intensity, scale, offset, mode, enabled)"
+                    )),
+                }
+            }
+        }
+        warnings
+    }
+
     /// Defaults for a plain PBR material: Lambert-like diffuse, no cangiante or dilution, a
     /// Blinn highlight sized by the roughness (none for very rough surfaces).
     pub fn from_pbr(roughness: f32, metallic: f32) -> Painterly {
@@ -99,6 +189,7 @@ impl Painterly {
             roll_off_v: 0.0537,
             specular_diffusion: 1.0,
             specular_transparency: 1.0 - (0.25 + 0.75 * metallic) * (1.0 - roughness),
+            noise: [ChannelNoise::default(); 12],
         }
     }
 
@@ -161,6 +252,7 @@ impl Painterly {
                     Some("ward") => self.specular_model = SpecularModel::Ward,
                     _ => warnings.push(bad("expected \"none\", \"blinn\" or \"ward\"")),
                 },
+                "noise" => warnings.extend(self.apply_noise(value, material)),
                 _ => warnings.push(format!(
                     "material `{material}`: unknown extras key `{key}` ignored (painterly keys: {})",
                     KEYS.join(", ")

@@ -32,10 +32,20 @@ pub struct Vertex {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
     pub name: String,
+    /// A proxy renders only into the control maps (thesis 6.1, P in M_fx = N + M + P).
+    pub proxy: Option<Proxy>,
     pub vertices: Vec<Vertex>,
     pub indices: Vec<u32>,
     pub material: Option<usize>,
     pub world_from_mesh: Mat4,
+}
+
+/// A proxy's settings, from its glTF node's `extras`: `{"proxy": true, "feather": 0.5}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proxy {
+    /// Fades the proxy's controls where its surface turns away from the camera: weight =
+    /// |N·V| / feather, clamped (0: no fade).
+    pub feather: f32,
 }
 
 #[derive(Debug, Clone, PartialEq)]
