@@ -29,6 +29,12 @@ fn shipped_scene_is_the_generators_output() {
         shipped == generate::still_life_gltf(),
         "assets/scenes/still_life.gltf is stale: run `cargo run --example generate_assets`"
     );
+    let shipped =
+        std::fs::read_to_string(common::root().join("assets/scenes/sphere_study.gltf")).unwrap();
+    assert!(
+        shipped == generate::sphere_study_asset(),
+        "assets/scenes/sphere_study.gltf is stale: run `cargo run --example generate_assets`"
+    );
 }
 
 #[test]

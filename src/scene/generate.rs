@@ -212,6 +212,33 @@ fn still_life_shapes() -> Vec<Shape> {
     shapes
 }
 
+/// The shipped sphere study (`assets/scenes/sphere_study.gltf`): MNPR's default watercolour
+/// material (cangiante, dilution, a shade wrap, a soft highlight) on one sphere with density
+/// noise and edge controls, and a proxy that makes the colours bleed on one side.
+pub fn sphere_study_asset() -> String {
+    let extras = json!({
+        "diffuse_factor": 0.2, "cangiante": 0.2, "cangiante_wrap": 1.0, "dilute": 0.8, "dilute_wrap": 1.0,
+        "shade_wrap": 0.3, "shade_color": [0.1, 0.05, 0.3], "specular_model": "blinn",
+        "specular_roll_off": 0.3, "specular_diffusion": 0.5, "specular_transparency": 0.5,
+        "noise": {"pigment.density": {"intensity": 30.0, "scale": 3.0, "mode": "3d"}}
+    });
+    let mut controls = [[0.0f32; 4]; 4];
+    controls[2] = [0.5, 0.3, 0.0, 0.0];
+    let mut proxy = [[0.0f32; 4]; 4];
+    proxy[3] = [0.0, 0.0, 1.0, 0.0];
+    sphere_study_gltf_with(
+        &extras,
+        [0.117, 0.672, 0.880, 1.0],
+        Some(controls),
+        Some(StudyProxy {
+            center: [0.8, 0.5, 0.6],
+            radius: 0.6,
+            controls: proxy,
+            feather: 0.6,
+        }),
+    )
+}
+
 /// A proxy for [`sphere_study_gltf_with`]: a sphere that writes only the control maps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StudyProxy {
@@ -253,9 +280,10 @@ pub fn sphere_study_gltf_with(
     let mut nodes = Vec::new();
     let mut add_sphere = |bin: &mut Vec<u8>,
                           radius: f32,
+                          rings: u32,
                           controls: Option<[[f32; 4]; 4]>,
                           material: usize| {
-        let (p, n, t, i) = uv_sphere(radius, 32, 64);
+        let (p, n, t, i) = uv_sphere(radius, rings, rings * 2);
         let count = p.len();
         let mut attributes = serde_json::Map::new();
         let ap = push(bin, floats(&p.concat()), count, "VEC3", 5126);
@@ -270,6 +298,9 @@ pub fn sphere_study_gltf_with(
         );
         if let Some(c) = controls {
             for (k, name) in CONTROL_ATTRIBUTES.iter().enumerate() {
+                if c[k] == [0.0; 4] {
+                    continue; // absent attributes read as zero
+                }
                 let values: Vec<f32> = (0..count).flat_map(|_| c[k]).collect();
                 attributes.insert(
                     (*name).into(),
@@ -287,10 +318,10 @@ pub fn sphere_study_gltf_with(
         meshes.push(json!({"primitives": [{"attributes": Value::Object(attributes), "indices": idx, "material": material}]}));
         (meshes.len() - 1, radius)
     };
-    let (m0, _) = add_sphere(&mut bin, 1.0, controls, 0);
+    let (m0, _) = add_sphere(&mut bin, 1.0, 32, controls, 0);
     nodes.push(json!({"name": "sphere", "mesh": m0}));
     if let Some(px) = proxy {
-        let (m1, _) = add_sphere(&mut bin, px.radius, Some(px.controls), 1);
+        let (m1, _) = add_sphere(&mut bin, px.radius, 12, Some(px.controls), 1);
         nodes.push(json!({"name": "proxy", "mesh": m1, "translation": px.center, "extras": {"proxy": true, "feather": px.feather}}));
     }
     let mut material = json!({"name": "study", "pbrMetallicRoughness": {"baseColorFactor": base_color, "metallicFactor": 0.0}});
