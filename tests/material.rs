@@ -339,3 +339,149 @@ fn khr_lights_light_the_sphere() {
         "{warnings:?}"
     );
 }
+
+/// The sphere study with its material edited by `edit` (normal maps, alpha modes).
+fn render_edited(
+    dir: &std::path::Path,
+    extras: &Value,
+    edit: impl Fn(&mut Value),
+) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let project = common::project();
+    let text = atelier::scene::generate::sphere_study_gltf(extras, [0.6, 0.3, 0.15, 1.0]);
+    let mut doc: Value = serde_json::from_str(&text).unwrap();
+    edit(&mut doc);
+    std::fs::write(
+        dir.join("edited.gltf"),
+        serde_json::to_string(&doc).unwrap(),
+    )
+    .unwrap();
+    let graph = common::graph(
+        r#"Graph(format: 1, scene: "edited.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
+    );
+    let loaded = LoadedGraph {
+        graph,
+        path: dir.join("edited.ron"),
+    };
+    let mut renderer = Renderer::new_headless().unwrap();
+    let mut read = |target: &str| {
+        let request = RenderRequest {
+            width: SIZE,
+            height: SIZE,
+            target: Some(SocketRef::parse(target).unwrap()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &loaded, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0, "{target}");
+        r.image.data
+    };
+    (
+        read("scene.color"),
+        read("scene.normals"),
+        read("scene.specular"),
+    )
+}
+
+/// A 2×2 PNG of one colour as a data URI.
+fn png_uri(rgba: [u8; 4]) -> String {
+    use base64::Engine;
+    let img = image::RgbaImage::from_pixel(2, 2, image::Rgba(rgba));
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .unwrap();
+    format!(
+        "data:image/png;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
+fn with_normal_map(doc: &mut Value, rgba: [u8; 4]) {
+    doc["images"] = json!([{"uri": png_uri(rgba)}]);
+    doc["textures"] = json!([{"source": 0}]);
+    doc["materials"][0]["normalTexture"] = json!({"index": 0});
+}
+
+#[test]
+fn normal_maps_tilt_normals_with_the_bump_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let none = json!({"specular_model": "none"});
+    let (_, plain, mask) = render_edited(dir.path(), &none, |_| {});
+    // A flat normal map (0.5, 0.5, 1) changes nothing (up to its 8-bit rounding).
+    let (_, flat, _) = render_edited(dir.path(), &none, |d| {
+        with_normal_map(d, [128, 128, 255, 255])
+    });
+    let covered: Vec<usize> = (0..(SIZE * SIZE) as usize)
+        .filter(|p| mask[p * 4 + 3] > 0.5)
+        .collect();
+    let diff = |a: &[f32], b: &[f32]| {
+        covered
+            .iter()
+            .map(|p| {
+                (0..3)
+                    .map(|c| (a[p * 4 + c] - b[p * 4 + c]).abs())
+                    .fold(0.0, f32::max)
+            })
+            .fold(0.0, f32::max)
+    };
+    assert!(
+        diff(&plain, &flat) < 0.02,
+        "flat map moved normals by {}",
+        diff(&plain, &flat)
+    );
+    // A tilted map moves them; bump depth 0 flattens it again.
+    let (_, tilted, _) = render_edited(dir.path(), &none, |d| {
+        with_normal_map(d, [220, 128, 200, 255])
+    });
+    assert!(
+        diff(&plain, &tilted) > 0.2,
+        "tilted map moved normals by {}",
+        diff(&plain, &tilted)
+    );
+    let zero = json!({"specular_model": "none", "bump_depth": 0.0});
+    let (_, flattened, _) = render_edited(dir.path(), &zero, |d| {
+        with_normal_map(d, [220, 128, 200, 255])
+    });
+    assert!(
+        diff(&plain, &flattened) < 0.02,
+        "bump depth 0 must flatten the map"
+    );
+    // Extremes of the bump depth stay finite (render_edited asserts it) and unit length.
+    for bump in [-5.0, 5.0, 1e6, -1e6] {
+        let e = json!({"specular_model": "ward", "bump_depth": bump, "invert_u": true, "invert_v": true});
+        let (_, n, _) = render_edited(dir.path(), &e, |d| with_normal_map(d, [220, 40, 200, 255]));
+        for p in &covered {
+            let len = (n[p * 4].powi(2) + n[p * 4 + 1].powi(2) + n[p * 4 + 2].powi(2)).sqrt();
+            assert!((len - 1.0).abs() < 0.01, "bump {bump}: normal length {len}");
+        }
+    }
+}
+
+#[test]
+fn alpha_mask_cuts_the_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    let none = json!({"specular_model": "none"});
+    let set = |alpha: f64, mode: &'static str| {
+        move |d: &mut Value| {
+            d["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] =
+                json!([0.6, 0.3, 0.15, alpha]);
+            d["materials"][0]["alphaMode"] = json!(mode);
+        }
+    };
+    let covered = |mask: &[f32]| {
+        (0..(SIZE * SIZE) as usize)
+            .filter(|p| mask[p * 4 + 3] > 0.5)
+            .count()
+    };
+    let (_, _, opaque) = render_edited(dir.path(), &none, set(0.3, "OPAQUE"));
+    assert!(covered(&opaque) > 500);
+    let (_, _, masked) = render_edited(dir.path(), &none, set(0.3, "MASK"));
+    assert_eq!(
+        covered(&masked),
+        0,
+        "alpha 0.3 is below the default cut-off 0.5"
+    );
+    let (_, _, kept) = render_edited(dir.path(), &none, set(0.8, "BLEND"));
+    assert_eq!(covered(&kept), covered(&opaque));
+}

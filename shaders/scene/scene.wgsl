@@ -76,12 +76,30 @@ struct Object {
     // Per control channel (Table 6.1 order): intensity / 100 (0: off), scale, offset,
     // mode (1: 2D over the UVs, 2: 3D in object space).
     noise: array<vec4<f32>, 12>,
+    // x: has normal map, y: strength (glTF scale × bump depth), z/w: invert U/V
+    normal_map: vec4<f32>,
+    // x: alpha cut-off (negative: opaque)
+    alpha: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(0) var<uniform> object: Object;
 @group(1) @binding(1) var base_color_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_color_sampler: sampler;
+@group(1) @binding(3) var normal_texture: texture_2d<f32>;
+
+// The base colour (factor × texture) and whether the fragment belongs to the surface.
+fn surface_albedo(uv: vec2<f32>) -> vec4<f32> {
+    var albedo = object.base_color;
+    if (object.flags.x != 0u) {
+        albedo = albedo * textureSample(base_color_texture, base_color_sampler, uv);
+    }
+    return albedo;
+}
+
+fn cut_out(alpha: f32) -> bool {
+    return object.alpha.x >= 0.0 && alpha < object.alpha.x;
+}
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -150,15 +168,29 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     let dp2 = dpdy(in.view_position);
     let duv1 = dpdx(in.uv);
     let duv2 = dpdy(in.uv);
-    var albedo = object.base_color;
-    if (object.flags.x != 0u) {
-        albedo = albedo * textureSample(base_color_texture, base_color_sampler, in.uv);
+    let albedo = surface_albedo(in.uv);
+    let normal_sample = textureSample(normal_texture, base_color_sampler, in.uv).xyz;
+    if (cut_out(albedo.a)) {
+        discard;
     }
     let view_dir = safe_normalize(-in.view_position, vec3<f32>(0.0, 0.0, 1.0));
     let t_raw = dp1 * duv2.y - dp2 * duv1.y;
     let fallback = safe_normalize(cross(n, vec3<f32>(0.0, 1.0, 0.0)), vec3<f32>(1.0, 0.0, 0.0));
     let tangent = safe_normalize(t_raw - n * dot(n, t_raw), fallback);
-    let bitangent = cross(n, tangent);
+    let b_raw = dp2 * duv1.x - dp1 * duv2.x;
+    let bitangent = safe_normalize(b_raw - n * dot(n, b_raw) - tangent * dot(tangent, b_raw), cross(n, tangent));
+    if (object.normal_map.x > 0.5) {
+        // Tangent-space normal map with the bump depth scaling its inclinations.
+        var tn = normal_sample * 2.0 - 1.0;
+        tn = vec3<f32>(tn.xy * object.normal_map.y, tn.z);
+        if (object.normal_map.z > 0.5) {
+            tn.x = -tn.x;
+        }
+        if (object.normal_map.w > 0.5) {
+            tn.y = -tn.y;
+        }
+        n = safe_normalize(tangent * tn.x + bitangent * tn.y + n * tn.z, n);
+    }
     // L: ambient plus every light's saturated N.L; the highlights of every light.
     var light = frame.ambient.rgb;
     var highlights = vec3<f32>(0.0);
@@ -249,6 +281,9 @@ fn controls(in: VertexOut) -> Control {
 
 @fragment
 fn fs_control(in: VertexOut) -> Control {
+    if (cut_out(surface_albedo(in.uv).a)) {
+        discard;
+    }
     return controls(in);
 }
 

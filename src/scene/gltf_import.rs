@@ -230,6 +230,7 @@ fn decode_image(bytes: &[u8], file: &str, what: &str) -> Result<Texture, SceneEr
         width: rgba.width(),
         height: rgba.height(),
         rgba8: rgba.into_raw(),
+        srgb: true,
     })
 }
 
@@ -276,9 +277,10 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
     }
 
     let mut textures = Vec::new();
-    let mut texture_of_image = vec![None; doc.images().len()];
-    let mut load_texture = |image: gltf::image::Image| -> Result<usize, SceneError> {
-        if let Some(t) = texture_of_image[image.index()] {
+    let mut texture_of_image = vec![[None, None]; doc.images().len()];
+    // One copy per image and colour space (a file could serve as colour and as data).
+    let mut load_texture = |image: gltf::image::Image, srgb: bool| -> Result<usize, SceneError> {
+        if let Some(t) = texture_of_image[image.index()][usize::from(srgb)] {
             return Ok(t);
         }
         let what = format!("image {}", image.index());
@@ -307,8 +309,10 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
                 }
             },
         };
-        textures.push(decode_image(&encoded, file, &what)?);
-        texture_of_image[image.index()] = Some(textures.len() - 1);
+        let mut texture = decode_image(&encoded, file, &what)?;
+        texture.srgb = srgb;
+        textures.push(texture);
+        texture_of_image[image.index()][usize::from(srgb)] = Some(textures.len() - 1);
         Ok(textures.len() - 1)
     };
 
@@ -317,8 +321,20 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
     for m in doc.materials() {
         let pbr = m.pbr_metallic_roughness();
         let base_color_texture = match pbr.base_color_texture() {
-            Some(info) => Some(load_texture(info.texture().source())?),
+            Some(info) => Some(load_texture(info.texture().source(), true)?),
             None => None,
+        };
+        let (normal_texture, normal_scale) = match m.normal_texture() {
+            Some(info) => (
+                Some(load_texture(info.texture().source(), false)?),
+                info.scale(),
+            ),
+            None => (None, 1.0),
+        };
+        let alpha_cutoff = match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => None,
+            gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
+            gltf::material::AlphaMode::Blend => Some(0.5),
         };
         let name = m.name().unwrap_or("material").to_string();
         let mut painterly = Painterly::from_pbr(pbr.roughness_factor(), pbr.metallic_factor());
@@ -334,6 +350,13 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
             name,
             base_color: pbr.base_color_factor(),
             base_color_texture,
+            normal_texture,
+            normal_scale: if normal_scale.is_finite() {
+                normal_scale
+            } else {
+                1.0
+            },
+            alpha_cutoff,
             painterly,
         });
     }

@@ -59,6 +59,10 @@ struct ObjectUniform {
     specular_terms: [f32; 4],
     /// Per control channel: intensity / 100 (0 when off), scale, offset, mode (1 2D, 2 3D).
     noise: [[f32; 4]; 12],
+    /// x: has normal map, y: normal strength (glTF scale × bump depth), z/w: invert U/V
+    normal_map: [f32; 4],
+    /// x: alpha cut-off (negative: opaque)
+    alpha: [f32; 4],
 }
 
 struct GpuMesh {
@@ -140,6 +144,16 @@ impl SceneGpu {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -172,7 +186,11 @@ impl SceneGpu {
                     mip_level_count: 1,
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                    format: if t.srgb {
+                        wgpu::TextureFormat::Rgba8UnormSrgb
+                    } else {
+                        wgpu::TextureFormat::Rgba8Unorm
+                    },
                     usage: wgpu::TextureUsages::TEXTURE_BINDING,
                     view_formats: &[],
                 },
@@ -202,6 +220,28 @@ impl SceneGpu {
                 &[255, 255, 255, 255],
             )
             .create_view(&Default::default());
+        // The flat tangent-space normal, for materials without a normal map.
+        let flat_normal = device
+            .create_texture_with_data(
+                &ctx.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("flat normal"),
+                    size: wgpu::Extent3d {
+                        width: 1,
+                        height: 1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8Unorm,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &[128, 128, 255, 255],
+            )
+            .create_view(&Default::default());
         let default_material = super::Material::default();
         let mut meshes = Vec::new();
         for mesh in &scene.meshes {
@@ -213,6 +253,10 @@ impl SceneGpu {
                 .base_color_texture
                 .and_then(|t| textures.get(t))
                 .unwrap_or(&white);
+            let normal_view = material
+                .normal_texture
+                .and_then(|t| textures.get(t))
+                .unwrap_or(&flat_normal);
             let p = &material.painterly;
             let model = match p.specular_model {
                 super::material::SpecularModel::None => 0,
@@ -266,6 +310,13 @@ impl SceneGpu {
                         [0.0; 4]
                     }
                 }),
+                normal_map: [
+                    f32::from(u8::from(material.normal_texture.is_some())),
+                    material.normal_scale * p.bump_depth,
+                    f32::from(u8::from(p.invert_u)),
+                    f32::from(u8::from(p.invert_v)),
+                ],
+                alpha: [material.alpha_cutoff.unwrap_or(-1.0), 0.0, 0.0, 0.0],
             };
             let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("scene object"),
@@ -287,6 +338,10 @@ impl SceneGpu {
                     wgpu::BindGroupEntry {
                         binding: 2,
                         resource: wgpu::BindingResource::Sampler(&sampler),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(normal_view),
                     },
                 ],
             });

@@ -46,6 +46,11 @@ pub struct Painterly {
     pub specular_transparency: f32,
     /// Per control channel (`CHANNELS` order).
     pub noise: [ChannelNoise; 12],
+    /// Strength of the normal map's inclinations (MNPR's Bump_Depth, UI range [−5, 5]).
+    pub bump_depth: f32,
+    /// Flip the normal map's U or V inclination.
+    pub invert_u: bool,
+    pub invert_v: bool,
 }
 
 /// The twelve control channels of thesis Table 6.1, in G-buffer order (map.channel).
@@ -91,6 +96,9 @@ impl Default for ChannelNoise {
 /// Keys accepted in a material's `extras`.
 pub const KEYS: &[&str] = &[
     "noise",
+    "bump_depth",
+    "invert_u",
+    "invert_v",
     "diffuse_factor",
     "shade_color",
     "shade_override",
@@ -190,6 +198,9 @@ impl Painterly {
             specular_diffusion: 1.0,
             specular_transparency: 1.0 - (0.25 + 0.75 * metallic) * (1.0 - roughness),
             noise: [ChannelNoise::default(); 12],
+            bump_depth: 1.0,
+            invert_u: false,
+            invert_v: false,
         }
     }
 
@@ -244,6 +255,12 @@ impl Painterly {
                 },
                 "shade_override" => match value.as_bool() {
                     Some(b) => self.shade_override = b,
+                    None => warnings.push(bad("expected true or false")),
+                },
+                "bump_depth" => set_num(&mut self.bump_depth, &mut warnings),
+                "invert_u" | "invert_v" => match value.as_bool() {
+                    Some(b) if key == "invert_u" => self.invert_u = b,
+                    Some(b) => self.invert_v = b,
                     None => warnings.push(bad("expected true or false")),
                 },
                 "specular_model" => match value.as_str() {

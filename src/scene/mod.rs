@@ -55,6 +55,12 @@ pub struct Material {
     pub base_color: [f32; 4],
     /// Index into [`Scene::textures`].
     pub base_color_texture: Option<usize>,
+    /// Tangent-space normal map (linear) and glTF's `normalTexture.scale`.
+    pub normal_texture: Option<usize>,
+    pub normal_scale: f32,
+    /// Fragments with alpha below this are not part of the surface (glTF `MASK`; `BLEND` is
+    /// taken as a mask at MNPR's surface-mask cut-off, 0.5); `None`: opaque.
+    pub alpha_cutoff: Option<f32>,
     pub painterly: material::Painterly,
 }
 
@@ -64,6 +70,9 @@ impl Default for Material {
             name: "default".to_string(),
             base_color: [0.8, 0.8, 0.8, 1.0],
             base_color_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            alpha_cutoff: None,
             painterly: material::Painterly::from_pbr(1.0, 0.0),
         }
     }
@@ -75,6 +84,8 @@ pub struct Texture {
     pub width: u32,
     pub height: u32,
     pub rgba8: Vec<u8>,
+    /// Colour (sRGB-encoded, decoded on sampling) or data such as normal maps (linear).
+    pub srgb: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
