@@ -3,7 +3,7 @@
 //!
 //! Threshold calibration (lavapipe, 256x256 framework graph): the same build renders the
 //! reference exactly (mean FLIP 0). A 20 % change of the scene's ambient light — a change an
-//! artist would notice — measures mean FLIP 0.035, p99 0.11 (asserted below to stay above the
+//! artist would notice — measures mean FLIP 0.035, p99 0.12 (asserted below to stay above the
 //! threshold), so the default threshold of 0.01 mean / 0.1 p99 leaves room for other
 //! rasterizers' edge differences while catching visible changes.
 //! Approve a new look: `cargo run -- ci tests/golden/manifest.ron --update`.

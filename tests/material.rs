@@ -76,6 +76,14 @@ fn render(
     render_lit(renderer, dir, extras, &[])
 }
 
+fn loaded_graph_shadows_off(graph: &mut atelier::graph::Graph) {
+    if let Some(scene) = graph.nodes.get_mut("scene") {
+        scene
+            .params
+            .insert("shadows".into(), ParamValue::Bool(false));
+    }
+}
+
 /// A light of the sphere study: (light JSON, node translation, node rotation quaternion).
 type TestLight = (Value, [f32; 3], [f32; 4]);
 
@@ -115,6 +123,8 @@ fn render_lit(
         .unwrap()
         .params
         .insert("ambient".into(), ParamValue::Number(0.0));
+    // The equations are defined without cast shadows (self-shadowing near the terminator).
+    loaded_graph_shadows_off(&mut graph);
     let loaded = LoadedGraph {
         graph,
         path: dir.join("study.ron"),
@@ -484,4 +494,47 @@ fn alpha_mask_cuts_the_surface() {
     );
     let (_, _, kept) = render_edited(dir.path(), &none, set(0.8, "BLEND"));
     assert_eq!(covered(&kept), covered(&opaque));
+}
+
+#[test]
+fn the_key_light_casts_shadows() {
+    let project = common::project();
+    let graph = project.load_graph("graphs/framework.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let render = |renderer: &mut Renderer, shadows: bool| {
+        let mut g = graph.clone();
+        g.graph
+            .nodes
+            .get_mut("scene")
+            .unwrap()
+            .params
+            .insert("shadows".into(), ParamValue::Bool(shadows));
+        let request = RenderRequest {
+            width: 128,
+            height: 72,
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &g, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0);
+        r.image.data
+    };
+    let lit = render(&mut renderer, false);
+    let shadowed = render(&mut renderer, true);
+    // Shadows only ever remove key light: no pixel gets brighter, and the cast shadows of the
+    // sphere and the box on the table darken a visible part of the frame.
+    let mut darker = 0;
+    for (a, b) in lit.chunks(4).zip(shadowed.chunks(4)) {
+        for c in 0..3 {
+            assert!(
+                b[c] <= a[c] + 2e-3,
+                "a pixel got brighter with shadows: {} > {}",
+                b[c],
+                a[c]
+            );
+        }
+        if b[0] + 0.02 < a[0] {
+            darker += 1;
+        }
+    }
+    assert!(darker > 60, "only {darker} pixels in shadow");
 }

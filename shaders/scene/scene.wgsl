@@ -25,6 +25,10 @@ struct Frame {
     depth: vec4<f32>,
     lights: array<Light, 4>,
     light_count: vec4<u32>,
+    light_clip_from_world: mat4x4<f32>,
+    shadow_from_view: mat4x4<f32>,
+    // x: shadows on, y: depth bias, z: shadow-map texel size
+    shadow: vec4<f32>,
 };
 
 struct LightSample {
@@ -83,6 +87,32 @@ struct Object {
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var shadow_map: texture_depth_2d;
+@group(0) @binding(2) var shadow_sampler: sampler_comparison;
+
+// How much of the key light reaches a view-space point: 3×3 PCF in its shadow map.
+fn key_light_visibility(view_position: vec3<f32>) -> f32 {
+    if (frame.shadow.x < 0.5) {
+        return 1.0;
+    }
+    let clip = frame.shadow_from_view * vec4<f32>(view_position, 1.0);
+    if (clip.w <= 1e-6) {
+        return 1.0;
+    }
+    let ndc = clip.xyz / clip.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0 || ndc.z < 0.0) {
+        return 1.0;
+    }
+    var lit = 0.0;
+    for (var y = -1; y <= 1; y = y + 1) {
+        for (var x = -1; x <= 1; x = x + 1) {
+            let offset = vec2<f32>(f32(x), f32(y)) * frame.shadow.z;
+            lit = lit + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, ndc.z - frame.shadow.y);
+        }
+    }
+    return lit / 9.0;
+}
 @group(1) @binding(0) var<uniform> object: Object;
 @group(1) @binding(1) var base_color_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_color_sampler: sampler;
@@ -122,6 +152,12 @@ struct VertexOut {
     @location(6) abstraction: vec4<f32>,
     @location(7) object_position: vec3<f32>,
 };
+
+// The key light's shadow map: positions only.
+@vertex
+fn vs_shadow(v: VertexIn) -> @builtin(position) vec4<f32> {
+    return frame.light_clip_from_world * object.world_from_mesh * vec4<f32>(v.position, 1.0);
+}
 
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
@@ -197,7 +233,10 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     var ndotl = 0.0;
     let count = min(frame.light_count.x, 4u);
     for (var i = 0u; i < count; i = i + 1u) {
-        let s = sample_light(frame.lights[i], in.view_position);
+        var s = sample_light(frame.lights[i], in.view_position);
+        if (i == 0u) {
+            s.radiance = s.radiance * key_light_visibility(in.view_position);
+        }
         let nl = dot(n, s.l);
         if (i == 0u) {
             // The painterly wraps follow the key light.

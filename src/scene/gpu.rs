@@ -5,7 +5,7 @@ use super::{Scene, Vertex};
 use crate::gpu::{Context, GpuError, scoped, texture_format};
 use crate::graph::ParamValue;
 use crate::registry::{KindShader, TargetFormat};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use std::collections::{BTreeMap, HashMap};
 use wgpu::util::DeviceExt;
 
@@ -23,7 +23,16 @@ struct FrameUniform {
     lights: [GpuLight; super::MAX_LIGHTS],
     /// x: number of lights in use
     light_count: [u32; 4],
+    /// World → the key light's clip space (the shadow pass).
+    light_clip_from_world: [[f32; 4]; 4],
+    /// View → the key light's clip space (shadow lookups).
+    shadow_from_view: [[f32; 4]; 4],
+    /// x: shadows on, y: depth bias, z: shadow-map texel size
+    shadow: [f32; 4],
 }
+
+/// Side of the key light's shadow map.
+const SHADOW_SIZE: u32 = 2048;
 
 /// A light in view space (`Light` in scene.wgsl).
 #[repr(C)]
@@ -77,7 +86,13 @@ struct GpuMesh {
 pub struct SceneGpu {
     meshes: Vec<GpuMesh>,
     frame_layout: wgpu::BindGroupLayout,
+    /// The frame uniform alone, for the shadow pass (which writes the shadow map the other
+    /// passes sample).
+    shadow_layout: wgpu::BindGroupLayout,
     object_layout: wgpu::BindGroupLayout,
+    shadow_map: wgpu::TextureView,
+    shadow_sampler: wgpu::Sampler,
+    bounds: (Vec3, Vec3),
     pipelines: HashMap<(u64, String, Vec<Option<TargetFormat>>), wgpu::RenderPipeline>,
     pub camera: super::Camera,
     lights: Vec<super::Light>,
@@ -102,18 +117,67 @@ impl SceneGpu {
     pub fn upload(ctx: &Context, scene: &Scene) -> Result<SceneGpu, GpuError> {
         let device = &ctx.device;
         let limit = ctx.max_texture_side();
+        let uniform_entry = wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene shadow frame"),
+            entries: &[uniform_entry],
+        });
         let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene frame"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
+            entries: &[
+                uniform_entry,
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
                 },
-                count: None,
-            }],
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let shadow_map = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("key light shadow map"),
+                size: wgpu::Extent3d {
+                    width: SHADOW_SIZE,
+                    height: SHADOW_SIZE,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Depth32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+            .create_view(&Default::default());
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow comparison"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
         });
         let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene object"),
@@ -364,7 +428,11 @@ impl SceneGpu {
         Ok(SceneGpu {
             meshes,
             frame_layout,
+            shadow_layout,
             object_layout,
+            shadow_map,
+            shadow_sampler,
+            bounds: scene.bounds,
             pipelines: HashMap::new(),
             camera: scene.camera,
             lights: scene
@@ -485,6 +553,86 @@ impl SceneGpu {
             .ok_or_else(|| GpuError::Other("scene pipeline cache lost an entry".to_string()))
     }
 
+    /// The depth-only pipeline of the key light's shadow map.
+    fn shadow_pipeline(
+        &mut self,
+        ctx: &Context,
+        shader: &KindShader,
+    ) -> Result<&wgpu::RenderPipeline, GpuError> {
+        let key = (
+            shader.composed.source_hash,
+            "vs_shadow".to_string(),
+            Vec::new(),
+        );
+        if !self.pipelines.contains_key(&key) {
+            let attributes = wgpu::vertex_attr_array![
+                0 => Float32x3, 1 => Float32x3, 2 => Float32x2,
+                3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+            ];
+            let (pipeline, err) = scoped(ctx, || {
+                let module = ctx
+                    .device
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some("scene shadow"),
+                        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+                            shader.composed.module.clone(),
+                        )),
+                    });
+                let layout = ctx
+                    .device
+                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("scene shadow"),
+                        bind_group_layouts: &[Some(&self.shadow_layout), Some(&self.object_layout)],
+                        immediate_size: 0,
+                    });
+                ctx.device
+                    .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                        label: Some("key light shadow"),
+                        layout: Some(&layout),
+                        vertex: wgpu::VertexState {
+                            module: &module,
+                            entry_point: Some("vs_shadow"),
+                            compilation_options: Default::default(),
+                            buffers: &[Some(wgpu::VertexBufferLayout {
+                                array_stride: std::mem::size_of::<Vertex>() as u64,
+                                step_mode: wgpu::VertexStepMode::Vertex,
+                                attributes: &attributes,
+                            })],
+                        },
+                        primitive: wgpu::PrimitiveState::default(),
+                        depth_stencil: Some(wgpu::DepthStencilState {
+                            format: wgpu::TextureFormat::Depth32Float,
+                            depth_write_enabled: Some(true),
+                            depth_compare: Some(wgpu::CompareFunction::Less),
+                            stencil: Default::default(),
+                            // Slope-scaled bias against shadow acne.
+                            bias: wgpu::DepthBiasState {
+                                constant: 2,
+                                slope_scale: 2.0,
+                                clamp: 0.0,
+                            },
+                        }),
+                        multisample: Default::default(),
+                        fragment: None,
+                        multiview_mask: None,
+                        cache: None,
+                    })
+            });
+            if let Some(why) = err {
+                return Err(GpuError::Pipeline {
+                    kind: "scene".to_string(),
+                    file: shader.file.display().to_string(),
+                    pass: "vs_shadow".to_string(),
+                    why,
+                });
+            }
+            self.pipelines.insert(key.clone(), pipeline);
+        }
+        self.pipelines
+            .get(&key)
+            .ok_or_else(|| GpuError::Other("scene pipeline cache lost an entry".to_string()))
+    }
+
     /// Records one geometry pass. `targets[i]` is the view for output location `i`, if needed.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
@@ -553,6 +701,25 @@ impl SceneGpu {
             -lights[0].direction[1],
             -lights[0].direction[2],
         );
+        // The key light's shadow: an orthographic view of the scene bounds for a directional
+        // light, a perspective one for spots and points outside the bounds.
+        let shadows_on = !matches!(params.get("shadows"), Some(ParamValue::Bool(false)));
+        let world_from_view = view.inverse();
+        let (key_kind, key_pos, key_dir) = match self.lights.first() {
+            Some(l) => (l.kind, l.position, l.direction),
+            None => (
+                super::LightKind::Directional,
+                Vec3::ZERO,
+                world_from_view.transform_vector3(Vec3::new(
+                    lights[0].direction[0],
+                    lights[0].direction[1],
+                    lights[0].direction[2],
+                )),
+            ),
+        };
+        let light_clip_from_world = light_matrix(key_kind, key_pos, key_dir, self.bounds);
+        let shadow_matrix = light_clip_from_world.unwrap_or(Mat4::IDENTITY);
+        let shadows = shadows_on && light_clip_from_world.is_some();
         let frame = FrameUniform {
             clip_from_world: (proj * view).to_cols_array_2d(),
             view_from_world: view.to_cols_array_2d(),
@@ -563,6 +730,14 @@ impl SceneGpu {
             depth: [camera.zfar, camera.znear, 0.0, 0.0],
             lights,
             light_count: [count as u32, 0, 0, 0],
+            light_clip_from_world: shadow_matrix.to_cols_array_2d(),
+            shadow_from_view: (shadow_matrix * world_from_view).to_cols_array_2d(),
+            shadow: [
+                f32::from(u8::from(shadows)),
+                0.002,
+                1.0 / SHADOW_SIZE as f32,
+                0.0,
+            ],
         };
         let frame_buffer = ctx
             .device
@@ -574,11 +749,55 @@ impl SceneGpu {
         let frame_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("scene frame"),
             layout: &self.frame_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame_buffer.as_entire_binding(),
-            }],
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&self.shadow_map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&self.shadow_sampler),
+                },
+            ],
         });
+        if shadows && entry == "fs_surface" {
+            let pipeline = self.shadow_pipeline(ctx, shader)?.clone();
+            let shadow_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("scene shadow frame"),
+                layout: &self.shadow_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                }],
+            });
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("key light shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_map,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &shadow_group, &[]);
+            for mesh in self.meshes.iter().filter(|m| !m.proxy) {
+                pass.set_bind_group(1, &mesh.bind_group, &[]);
+                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.count, 0, 0..1);
+            }
+        }
         let pipeline = self.pipeline(ctx, shader, entry, &writes)?.clone();
         let control = entry == "fs_control";
         let has_proxies = self.meshes.iter().any(|m| m.proxy);
@@ -655,6 +874,55 @@ impl SceneGpu {
                 [far, far, far, far]
             }
             _ => [0.0; 4],
+        }
+    }
+}
+
+/// The key light's view-projection for its shadow map, framing the scene bounds; `None` for a
+/// point light inside the bounds (no single view sees the scene).
+fn light_matrix(
+    kind: super::LightKind,
+    position: Vec3,
+    direction: Vec3,
+    bounds: (Vec3, Vec3),
+) -> Option<Mat4> {
+    let (min, max) = bounds;
+    let center = (min + max) * 0.5;
+    let radius = ((max - min).length() * 0.5).max(1e-3);
+    let up_for = |d: Vec3| if d.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
+    match kind {
+        super::LightKind::Directional => {
+            let d = direction.try_normalize().unwrap_or(Vec3::NEG_Y);
+            let eye = center - d * radius * 2.0;
+            let view = Mat4::look_at_rh(eye, center, up_for(d));
+            let proj = Mat4::orthographic_rh(
+                -radius,
+                radius,
+                -radius,
+                radius,
+                radius * 0.01,
+                radius * 4.0,
+            );
+            Some(proj * view)
+        }
+        super::LightKind::Spot { outer_cos, .. } => {
+            let d = direction.try_normalize().unwrap_or(Vec3::NEG_Z);
+            let fov = (2.0 * outer_cos.clamp(-1.0, 1.0).acos()).clamp(0.05, 3.0);
+            let dist = (center - position).length();
+            let near = (dist - radius).max(radius * 0.01);
+            let view = Mat4::look_at_rh(position, position + d, up_for(d));
+            Some(Mat4::perspective_rh(fov, 1.0, near, dist + radius) * view)
+        }
+        super::LightKind::Point => {
+            let to = center - position;
+            let dist = to.length();
+            if dist <= radius * 1.05 {
+                return None;
+            }
+            let d = to / dist;
+            let fov = (2.0 * (radius / dist).asin() * 1.1).clamp(0.05, 3.0);
+            let view = Mat4::look_at_rh(position, center, up_for(d));
+            Some(Mat4::perspective_rh(fov, 1.0, dist - radius, dist + radius) * view)
         }
     }
 }
