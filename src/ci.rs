@@ -17,7 +17,7 @@ use crate::project::Project;
 use crate::render::{RenderRequest, Renderer};
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// Default thresholds, calibrated in `tests/golden.rs`.
@@ -461,9 +461,4 @@ pub fn write_report(
     crate::graph::write_atomically(&dir.join("summary.md"), md.as_bytes())
         .map_err(|e| format!("{}: {e}", dir.join("summary.md").display()))?;
     Ok(())
-}
-
-/// The manifest's folder joined with a relative path (for callers that resolve references).
-pub fn resolve(manifest_path: &Path, rel: &str) -> PathBuf {
-    manifest_path.parent().unwrap_or(Path::new(".")).join(rel)
 }

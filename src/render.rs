@@ -22,8 +22,6 @@ pub enum RenderError {
     #[error(transparent)]
     Scene(#[from] scene::SceneError),
     #[error(transparent)]
-    Image(#[from] crate::image_io::ImageError),
-    #[error(transparent)]
     Gpu(#[from] GpuError),
     #[error("{0}")]
     Input(String),

@@ -233,10 +233,6 @@ impl ShaderLibrary {
         }
     }
 
-    pub fn root(&self) -> &Path {
-        &self.root
-    }
-
     /// The library files a source imports, transitively.
     fn import_closure(&self, source: &str, out: &mut BTreeSet<String>) {
         let (_, imports, _) = naga_oil::compose::get_preprocessor_data(source);
