@@ -444,6 +444,9 @@ impl SceneGpu {
         })
     }
 
+    /// The pipeline of one scene entry point, cached by shader, entry and target formats:
+    /// `vs_shadow` is the depth-only shadow pass, `fs_proxy` adds proxies into the control
+    /// maps, every other entry draws the objects.
     fn pipeline(
         &mut self,
         ctx: &Context,
@@ -451,101 +454,13 @@ impl SceneGpu {
         entry: &str,
         writes: &[Option<TargetFormat>],
     ) -> Result<&wgpu::RenderPipeline, GpuError> {
-        // Proxies add into the control maps, facing the camera, without depth.
-        let proxy = entry == "fs_proxy";
         let key = (
             shader.composed.source_hash,
             entry.to_string(),
             writes.to_vec(),
         );
         if !self.pipelines.contains_key(&key) {
-            let attributes = wgpu::vertex_attr_array![
-                0 => Float32x3, 1 => Float32x3, 2 => Float32x2,
-                3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
-            ];
-            let targets: Vec<Option<wgpu::ColorTargetState>> = writes
-                .iter()
-                .map(|w| {
-                    w.map(|f| wgpu::ColorTargetState {
-                        format: texture_format(f),
-                        blend: proxy.then_some(wgpu::BlendState {
-                            color: wgpu::BlendComponent {
-                                src_factor: wgpu::BlendFactor::One,
-                                dst_factor: wgpu::BlendFactor::One,
-                                operation: wgpu::BlendOperation::Add,
-                            },
-                            alpha: wgpu::BlendComponent {
-                                src_factor: wgpu::BlendFactor::One,
-                                dst_factor: wgpu::BlendFactor::One,
-                                operation: wgpu::BlendOperation::Add,
-                            },
-                        }),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })
-                })
-                .collect();
-            let (pipeline, err) = scoped(ctx, || {
-                let module = ctx
-                    .device
-                    .create_shader_module(wgpu::ShaderModuleDescriptor {
-                        label: Some("scene"),
-                        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
-                            shader.composed.module.clone(),
-                        )),
-                    });
-                let layout = ctx
-                    .device
-                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some("scene"),
-                        bind_group_layouts: &[Some(&self.frame_layout), Some(&self.object_layout)],
-                        immediate_size: 0,
-                    });
-                ctx.device
-                    .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                        label: Some(entry),
-                        layout: Some(&layout),
-                        vertex: wgpu::VertexState {
-                            module: &module,
-                            entry_point: Some("vs_main"),
-                            compilation_options: Default::default(),
-                            buffers: &[Some(wgpu::VertexBufferLayout {
-                                array_stride: std::mem::size_of::<Vertex>() as u64,
-                                step_mode: wgpu::VertexStepMode::Vertex,
-                                attributes: &attributes,
-                            })],
-                        },
-                        // Imported meshes are often open or single-sided: draw both faces and let
-                        // the shader flip the normal of back faces.
-                        primitive: wgpu::PrimitiveState {
-                            cull_mode: None,
-                            ..Default::default()
-                        },
-                        depth_stencil: Some(wgpu::DepthStencilState {
-                            format: wgpu::TextureFormat::Depth32Float,
-                            depth_write_enabled: Some(true),
-                            depth_compare: Some(wgpu::CompareFunction::Less),
-                            stencil: Default::default(),
-                            bias: Default::default(),
-                        }),
-                        multisample: Default::default(),
-                        fragment: Some(wgpu::FragmentState {
-                            module: &module,
-                            entry_point: Some(entry),
-                            compilation_options: Default::default(),
-                            targets: &targets,
-                        }),
-                        multiview_mask: None,
-                        cache: None,
-                    })
-            });
-            if let Some(why) = err {
-                return Err(GpuError::Pipeline {
-                    kind: "scene".to_string(),
-                    file: shader.file.display().to_string(),
-                    pass: entry.to_string(),
-                    why,
-                });
-            }
+            let pipeline = self.build_pipeline(ctx, shader, entry, writes)?;
             self.pipelines.insert(key.clone(), pipeline);
         }
         self.pipelines
@@ -553,84 +468,120 @@ impl SceneGpu {
             .ok_or_else(|| GpuError::Other("scene pipeline cache lost an entry".to_string()))
     }
 
-    /// The depth-only pipeline of the key light's shadow map.
-    fn shadow_pipeline(
-        &mut self,
+    fn build_pipeline(
+        &self,
         ctx: &Context,
         shader: &KindShader,
-    ) -> Result<&wgpu::RenderPipeline, GpuError> {
-        let key = (
-            shader.composed.source_hash,
-            "vs_shadow".to_string(),
-            Vec::new(),
-        );
-        if !self.pipelines.contains_key(&key) {
-            let attributes = wgpu::vertex_attr_array![
-                0 => Float32x3, 1 => Float32x3, 2 => Float32x2,
-                3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
-            ];
-            let (pipeline, err) = scoped(ctx, || {
-                let module = ctx
-                    .device
-                    .create_shader_module(wgpu::ShaderModuleDescriptor {
-                        label: Some("scene shadow"),
-                        source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
-                            shader.composed.module.clone(),
-                        )),
-                    });
-                let layout = ctx
-                    .device
-                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some("scene shadow"),
-                        bind_group_layouts: &[Some(&self.shadow_layout), Some(&self.object_layout)],
-                        immediate_size: 0,
-                    });
-                ctx.device
-                    .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                        label: Some("key light shadow"),
-                        layout: Some(&layout),
-                        vertex: wgpu::VertexState {
-                            module: &module,
-                            entry_point: Some("vs_shadow"),
-                            compilation_options: Default::default(),
-                            buffers: &[Some(wgpu::VertexBufferLayout {
-                                array_stride: std::mem::size_of::<Vertex>() as u64,
-                                step_mode: wgpu::VertexStepMode::Vertex,
-                                attributes: &attributes,
-                            })],
-                        },
-                        primitive: wgpu::PrimitiveState::default(),
-                        depth_stencil: Some(wgpu::DepthStencilState {
-                            format: wgpu::TextureFormat::Depth32Float,
-                            depth_write_enabled: Some(true),
-                            depth_compare: Some(wgpu::CompareFunction::Less),
-                            stencil: Default::default(),
-                            // Slope-scaled bias against shadow acne.
-                            bias: wgpu::DepthBiasState {
+        entry: &str,
+        writes: &[Option<TargetFormat>],
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
+        let shadow = entry == "vs_shadow";
+        // Proxies add into the control maps, without depth, one side of the mesh only so a
+        // closed proxy adds once per pixel.
+        let proxy = entry == "fs_proxy";
+        let attributes = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x2,
+            3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+        ];
+        let add = wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::One,
+            dst_factor: wgpu::BlendFactor::One,
+            operation: wgpu::BlendOperation::Add,
+        };
+        let targets: Vec<Option<wgpu::ColorTargetState>> = writes
+            .iter()
+            .map(|w| {
+                w.map(|f| wgpu::ColorTargetState {
+                    format: texture_format(f),
+                    blend: proxy.then_some(wgpu::BlendState {
+                        color: add,
+                        alpha: add,
+                    }),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })
+            })
+            .collect();
+        let frame_layout = if shadow {
+            &self.shadow_layout
+        } else {
+            &self.frame_layout
+        };
+        let (pipeline, err) = scoped(ctx, || {
+            let module = ctx
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("scene"),
+                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+                        shader.composed.module.clone(),
+                    )),
+                });
+            let layout = ctx
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("scene"),
+                    bind_group_layouts: &[Some(frame_layout), Some(&self.object_layout)],
+                    immediate_size: 0,
+                });
+            ctx.device
+                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some(if shadow { "vs_shadow" } else { "vs_main" }),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(wgpu::VertexBufferLayout {
+                            array_stride: std::mem::size_of::<Vertex>() as u64,
+                            step_mode: wgpu::VertexStepMode::Vertex,
+                            attributes: &attributes,
+                        })],
+                    },
+                    // Imported meshes are often open or single-sided: objects draw both faces and
+                    // the shader flips the normal of back faces.
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode: proxy.then_some(wgpu::Face::Back),
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: wgpu::TextureFormat::Depth32Float,
+                        depth_write_enabled: Some(!proxy),
+                        depth_compare: Some(if proxy {
+                            wgpu::CompareFunction::Always
+                        } else {
+                            wgpu::CompareFunction::Less
+                        }),
+                        stencil: Default::default(),
+                        // Slope-scaled bias against shadow acne.
+                        bias: if shadow {
+                            wgpu::DepthBiasState {
                                 constant: 2,
                                 slope_scale: 2.0,
                                 clamp: 0.0,
-                            },
-                        }),
-                        multisample: Default::default(),
-                        fragment: None,
-                        multiview_mask: None,
-                        cache: None,
-                    })
-            });
-            if let Some(why) = err {
-                return Err(GpuError::Pipeline {
-                    kind: "scene".to_string(),
-                    file: shader.file.display().to_string(),
-                    pass: "vs_shadow".to_string(),
-                    why,
-                });
-            }
-            self.pipelines.insert(key.clone(), pipeline);
+                            }
+                        } else {
+                            Default::default()
+                        },
+                    }),
+                    multisample: Default::default(),
+                    fragment: (!shadow).then_some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some(entry),
+                        compilation_options: Default::default(),
+                        targets: &targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+        });
+        match err {
+            Some(why) => Err(GpuError::Pipeline {
+                kind: "scene".to_string(),
+                file: shader.file.display().to_string(),
+                pass: entry.to_string(),
+                why,
+            }),
+            None => Ok(pipeline),
         }
-        self.pipelines
-            .get(&key)
-            .ok_or_else(|| GpuError::Other("scene pipeline cache lost an entry".to_string()))
     }
 
     /// Records one geometry pass. `targets[i]` is the view for output location `i`, if needed.
@@ -765,7 +716,7 @@ impl SceneGpu {
             ],
         });
         if shadows && entry == "fs_surface" {
-            let pipeline = self.shadow_pipeline(ctx, shader)?.clone();
+            let pipeline = self.pipeline(ctx, shader, "vs_shadow", &[])?.clone();
             let shadow_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("scene shadow frame"),
                 layout: &self.shadow_layout,
@@ -791,12 +742,7 @@ impl SceneGpu {
             });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &shadow_group, &[]);
-            for mesh in self.meshes.iter().filter(|m| !m.proxy) {
-                pass.set_bind_group(1, &mesh.bind_group, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, 0..1);
-            }
+            draw(&mut pass, self.meshes.iter().filter(|m| !m.proxy));
         }
         let pipeline = self.pipeline(ctx, shader, entry, &writes)?.clone();
         let control = entry == "fs_control";
@@ -844,20 +790,10 @@ impl SceneGpu {
         pass.set_bind_group(0, &frame_group, &[]);
         // Objects first (M + N), then proxies added on top (P); proxies never reach colour
         // or depth.
-        for mesh in self.meshes.iter().filter(|m| !m.proxy) {
-            pass.set_bind_group(1, &mesh.bind_group, &[]);
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.count, 0, 0..1);
-        }
+        draw(&mut pass, self.meshes.iter().filter(|m| !m.proxy));
         if let Some(p) = &proxy_pipeline {
             pass.set_pipeline(p);
-            for mesh in self.meshes.iter().filter(|m| m.proxy) {
-                pass.set_bind_group(1, &mesh.bind_group, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, 0..1);
-            }
+            draw(&mut pass, self.meshes.iter().filter(|m| m.proxy));
         }
         Ok(())
     }
@@ -875,6 +811,16 @@ impl SceneGpu {
             }
             _ => [0.0; 4],
         }
+    }
+}
+
+/// Draws meshes with their object bind groups (group 1).
+fn draw<'a>(pass: &mut wgpu::RenderPass<'_>, meshes: impl Iterator<Item = &'a GpuMesh>) {
+    for mesh in meshes {
+        pass.set_bind_group(1, &mesh.bind_group, &[]);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..mesh.count, 0, 0..1);
     }
 }
 
