@@ -3,40 +3,24 @@
 
 mod common;
 
-use atelier::graph::{ParamValue, SocketRef};
-use atelier::project::LoadedGraph;
-use atelier::render::{RenderRequest, Renderer};
+use atelier::graph::ParamValue;
+use atelier::render::Renderer;
 use atelier::scene::generate::{StudyProxy, sphere_study_gltf_with};
 use serde_json::{Value, json};
 
 const SIZE: u32 = 64;
 
 fn render(dir: &std::path::Path, gltf: &str, target: &str) -> Vec<f32> {
-    std::fs::write(dir.join("study.gltf"), gltf).unwrap();
-    let project = common::project();
-    let mut graph = common::graph(
-        r#"Graph(format: 1, scene: "study.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
-    );
-    graph
-        .nodes
-        .get_mut("scene")
-        .unwrap()
-        .params
-        .insert("ambient".into(), ParamValue::Number(0.2));
-    let loaded = LoadedGraph {
-        graph,
-        path: dir.join("study.ron"),
-    };
     let mut renderer = Renderer::new_headless().unwrap();
-    let request = RenderRequest {
-        width: SIZE,
-        height: SIZE,
-        target: Some(SocketRef::parse(target).unwrap()),
-        ..Default::default()
-    };
-    let r = renderer.render(&project, &loaded, &request).unwrap();
-    assert_eq!(r.image.non_finite_count(), 0);
-    r.image.data
+    let (mut images, _) = common::render_study(
+        &mut renderer,
+        dir,
+        gltf,
+        &[("ambient", ParamValue::Number(0.2))],
+        SIZE,
+        &[target],
+    );
+    images.remove(0)
 }
 
 fn px(data: &[f32], x: u32, y: u32) -> [f32; 4] {

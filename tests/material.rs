@@ -4,8 +4,7 @@
 
 mod common;
 
-use atelier::graph::{ParamValue, SocketRef};
-use atelier::project::LoadedGraph;
+use atelier::graph::ParamValue;
 use atelier::render::{RenderRequest, Renderer};
 use serde_json::{Value, json};
 
@@ -76,14 +75,6 @@ fn render(
     render_lit(renderer, dir, extras, &[])
 }
 
-fn loaded_graph_shadows_off(graph: &mut atelier::graph::Graph) {
-    if let Some(scene) = graph.nodes.get_mut("scene") {
-        scene
-            .params
-            .insert("shadows".into(), ParamValue::Bool(false));
-    }
-}
-
 /// A light of the sphere study: (light JSON, node translation, node rotation quaternion).
 type TestLight = (Value, [f32; 3], [f32; 4]);
 
@@ -94,7 +85,6 @@ fn render_lit(
     extras: &Value,
     lights: &[TestLight],
 ) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<String>) {
-    let project = common::project();
     let text = atelier::scene::generate::sphere_study_gltf(
         extras,
         [ALBEDO[0] as f32, ALBEDO[1] as f32, ALBEDO[2] as f32, 1.0],
@@ -113,38 +103,23 @@ fn render_lit(
                 .push(json!(i + 1));
         }
     }
-    std::fs::write(dir.join("study.gltf"), serde_json::to_string(&doc).unwrap()).unwrap();
-    let mut graph = common::graph(
-        r#"Graph(format: 1, scene: "study.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
+    // No ambient, and no cast shadows: the equations are defined without them
+    // (self-shadowing near the terminator).
+    let params = [
+        ("ambient", ParamValue::Number(0.0)),
+        ("shadows", ParamValue::Bool(false)),
+    ];
+    let (mut images, warnings) = common::render_study(
+        renderer,
+        dir,
+        &serde_json::to_string(&doc).unwrap(),
+        &params,
+        SIZE,
+        &["scene.color", "scene.normals", "scene.specular"],
     );
-    graph
-        .nodes
-        .get_mut("scene")
-        .unwrap()
-        .params
-        .insert("ambient".into(), ParamValue::Number(0.0));
-    // The equations are defined without cast shadows (self-shadowing near the terminator).
-    loaded_graph_shadows_off(&mut graph);
-    let loaded = LoadedGraph {
-        graph,
-        path: dir.join("study.ron"),
-    };
-    renderer.invalidate_assets();
-    let mut read = |target: &str| {
-        let request = RenderRequest {
-            width: SIZE,
-            height: SIZE,
-            target: Some(SocketRef::parse(target).unwrap()),
-            ..Default::default()
-        };
-        let r = renderer.render(&project, &loaded, &request).unwrap();
-        assert_eq!(r.image.non_finite_count(), 0, "{target} with {extras}");
-        r.image.data
-    };
-    let color = read("scene.color");
-    let normals = read("scene.normals");
-    let mask = read("scene.specular");
-    let warnings = std::mem::take(&mut renderer.warnings);
+    let mask = images.pop().unwrap();
+    let normals = images.pop().unwrap();
+    let color = images.pop().unwrap();
     (color, normals, mask, warnings)
 }
 
@@ -356,39 +331,21 @@ fn render_edited(
     extras: &Value,
     edit: impl Fn(&mut Value),
 ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
-    let project = common::project();
     let text = atelier::scene::generate::sphere_study_gltf(extras, [0.6, 0.3, 0.15, 1.0]);
     let mut doc: Value = serde_json::from_str(&text).unwrap();
     edit(&mut doc);
-    std::fs::write(
-        dir.join("edited.gltf"),
-        serde_json::to_string(&doc).unwrap(),
-    )
-    .unwrap();
-    let graph = common::graph(
-        r#"Graph(format: 1, scene: "edited.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
-    );
-    let loaded = LoadedGraph {
-        graph,
-        path: dir.join("edited.ron"),
-    };
     let mut renderer = Renderer::new_headless().unwrap();
-    let mut read = |target: &str| {
-        let request = RenderRequest {
-            width: SIZE,
-            height: SIZE,
-            target: Some(SocketRef::parse(target).unwrap()),
-            ..Default::default()
-        };
-        let r = renderer.render(&project, &loaded, &request).unwrap();
-        assert_eq!(r.image.non_finite_count(), 0, "{target}");
-        r.image.data
-    };
-    (
-        read("scene.color"),
-        read("scene.normals"),
-        read("scene.specular"),
-    )
+    let (mut images, _) = common::render_study(
+        &mut renderer,
+        dir,
+        &serde_json::to_string(&doc).unwrap(),
+        &[],
+        SIZE,
+        &["scene.color", "scene.normals", "scene.specular"],
+    );
+    let mask = images.pop().unwrap();
+    let normals = images.pop().unwrap();
+    (images.pop().unwrap(), normals, mask)
 }
 
 /// A 2×2 PNG of one colour as a data URI.

@@ -238,74 +238,14 @@ impl SceneGpu {
                     adapter: ctx.adapter_name(),
                 });
             }
-            let texture = device.create_texture_with_data(
-                &ctx.queue,
-                &wgpu::TextureDescriptor {
-                    label: Some(&format!("scene texture {i}")),
-                    size: wgpu::Extent3d {
-                        width: t.width,
-                        height: t.height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: if t.srgb {
-                        wgpu::TextureFormat::Rgba8UnormSrgb
-                    } else {
-                        wgpu::TextureFormat::Rgba8Unorm
-                    },
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &t.rgba8,
-            );
-            textures.push(texture.create_view(&Default::default()));
+            let label = format!("scene texture {i}");
+            textures.push(upload_rgba8(
+                ctx, &label, t.width, t.height, t.srgb, &t.rgba8,
+            ));
         }
-        let white = device
-            .create_texture_with_data(
-                &ctx.queue,
-                &wgpu::TextureDescriptor {
-                    label: Some("white"),
-                    size: wgpu::Extent3d {
-                        width: 1,
-                        height: 1,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba8UnormSrgb,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &[255, 255, 255, 255],
-            )
-            .create_view(&Default::default());
+        let white = upload_rgba8(ctx, "white", 1, 1, true, &[255, 255, 255, 255]);
         // The flat tangent-space normal, for materials without a normal map.
-        let flat_normal = device
-            .create_texture_with_data(
-                &ctx.queue,
-                &wgpu::TextureDescriptor {
-                    label: Some("flat normal"),
-                    size: wgpu::Extent3d {
-                        width: 1,
-                        height: 1,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba8Unorm,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &[128, 128, 255, 255],
-            )
-            .create_view(&Default::default());
+        let flat_normal = upload_rgba8(ctx, "flat normal", 1, 1, false, &[128, 128, 255, 255]);
         let default_material = super::Material::default();
         let mut meshes = Vec::new();
         for mesh in &scene.meshes {
@@ -812,6 +752,42 @@ impl SceneGpu {
             _ => [0.0; 4],
         }
     }
+}
+
+/// An 8-bit RGBA texture for sampling: sRGB-encoded colour, or linear data (normal maps).
+fn upload_rgba8(
+    ctx: &Context,
+    label: &str,
+    width: u32,
+    height: u32,
+    srgb: bool,
+    rgba8: &[u8],
+) -> wgpu::TextureView {
+    ctx.device
+        .create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: if srgb {
+                    wgpu::TextureFormat::Rgba8UnormSrgb
+                } else {
+                    wgpu::TextureFormat::Rgba8Unorm
+                },
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            rgba8,
+        )
+        .create_view(&Default::default())
 }
 
 /// Draws meshes with their object bind groups (group 1).

@@ -45,3 +45,48 @@ pub fn copy_dir(from: &Path, to: &Path) {
         }
     }
 }
+
+/// Renders a glTF scene text through `scene → output` at `size`², with `scene_params` set on
+/// the scene node, and reads back each target (asserting it finite). Returns the targets'
+/// RGBA data and the warnings the scene produced.
+pub fn render_study(
+    renderer: &mut atelier::render::Renderer,
+    dir: &Path,
+    gltf: &str,
+    scene_params: &[(&str, graph::ParamValue)],
+    size: u32,
+    targets: &[&str],
+) -> (Vec<Vec<f32>>, Vec<String>) {
+    std::fs::write(dir.join("study.gltf"), gltf).expect("write study scene");
+    let project = project();
+    let mut g = self::graph(
+        r#"Graph(format: 1, scene: "study.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
+    );
+    if let Some(scene) = g.nodes.get_mut("scene") {
+        for (k, v) in scene_params {
+            scene.params.insert((*k).to_string(), v.clone());
+        }
+    }
+    let loaded = atelier::project::LoadedGraph {
+        graph: g,
+        path: dir.join("study.ron"),
+    };
+    renderer.invalidate_assets();
+    let images = targets
+        .iter()
+        .map(|target| {
+            let request = atelier::render::RenderRequest {
+                width: size,
+                height: size,
+                target: Some(graph::SocketRef::parse(target).expect("target")),
+                ..Default::default()
+            };
+            let r = renderer
+                .render(&project, &loaded, &request)
+                .expect("render");
+            assert_eq!(r.image.non_finite_count(), 0, "{target}");
+            r.image.data
+        })
+        .collect();
+    (images, std::mem::take(&mut renderer.warnings))
+}
