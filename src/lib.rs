@@ -29,3 +29,4 @@ pub mod registry;
 pub mod reload;
 pub mod render;
 pub mod scene;
+pub mod substrate;

@@ -267,13 +267,68 @@ impl Renderer {
             }
             image_keys.push((pass.node.clone(), key));
         }
+        // File textures of shader kinds (`Text` parameters bound as textures), at their own
+        // size; an empty path binds nothing and the shader sees a 1x1 zero texture.
+        let mut file_keys = Vec::new();
+        for pass in &plan.passes {
+            let PassOp::Shader { pass_index, .. } = &pass.op else {
+                continue;
+            };
+            let Some(reflected) = project
+                .registry
+                .get(&pass.kind)
+                .and_then(|k| k.shader.as_ref())
+                .and_then(|s| s.reflection.passes.get(*pass_index))
+            else {
+                continue;
+            };
+            for b in &reflected.bindings {
+                let crate::registry::BindingKind::File(param) = &b.kind else {
+                    continue;
+                };
+                let rel = match pass.params.get(param) {
+                    Some(crate::graph::ParamValue::Text(t)) if !t.is_empty() => t.clone(),
+                    _ => continue,
+                };
+                // Like the graph's scene, file textures resolve against the graph's folder and
+                // may live beside it (`../assets/substrates/`).
+                if Path::new(&rel).is_absolute() {
+                    return Err(RenderError::Input(format!(
+                        "{}: node `{}`: parameter `{param}`: `{rel}` is absolute; give a path relative to the graph's folder",
+                        graph.path.display(),
+                        pass.node
+                    )));
+                }
+                let path = graph.folder().join(&rel);
+                let key = (path.clone(), 0, 0);
+                let stamp = modified(&path);
+                let fresh = !matches!(self.images.get(&key), Some((m, _)) if *m == stamp && stamp.is_some());
+                if fresh {
+                    let img = crate::image_io::read_data(&path).map_err(|e| {
+                        RenderError::Input(format!(
+                            "{}: node `{}`: parameter `{param}`: {e}",
+                            graph.path.display(),
+                            pass.node
+                        ))
+                    })?;
+                    self.images.insert(key.clone(), (stamp, img));
+                }
+                file_keys.push(((pass.node.clone(), param.clone()), key));
+            }
+        }
         let mut inputs = FrameInputs {
             scene: match &scene_key {
                 Some(k) => self.scenes.get_mut(k).map(|c| &mut c.gpu),
                 None => None,
             },
             images: HashMap::new(),
+            files: HashMap::new(),
         };
+        for (id, key) in &file_keys {
+            if let Some((_, img)) = self.images.get(key) {
+                inputs.files.insert(id.clone(), img);
+            }
+        }
         for (node, key) in &image_keys {
             if let Some((_, img)) = self.images.get(key) {
                 inputs.images.insert(node.clone(), img);

@@ -142,6 +142,7 @@ fn every_kind_stays_finite_at_the_extremes() {
                         SocketType::Vector => "vector",
                         SocketType::Tensor => "tensor",
                         SocketType::Substrate => "substrate",
+                        SocketType::Edges => "edges",
                     };
                     g.connect(
                         SocketRef::new(id, out),

@@ -12,10 +12,11 @@ struct Outputs {
     @location(4) vector: vec4<f32>,
     @location(5) tensor: vec4<f32>,
     @location(6) substrate: vec4<f32>,
+    @location(7) edges: vec4<f32>,
 };
 
 @fragment
 fn fs_main() -> Outputs {
     let v = params.value;
-    return Outputs(v, v.x, v, v.x, v, v, v);
+    return Outputs(v, v.x, v, v.x, v, v, v, v);
 }

@@ -169,36 +169,50 @@ pub fn compile(
         }));
     }
 
-    // Exposed parameters override node values.
+    // Exposed parameters override node values (the bound parameter and every `also` target).
     for (name, exposed) in &graph.exposed {
         let value = request.exposed.get(name).unwrap_or(&exposed.default);
-        let Some(&i) = index.get(exposed.node.as_str()) else {
-            errors.push(CompileError::Exposed {
-                name: name.clone(),
-                why: format!("names node `{}`, which is not in the graph", exposed.node),
-            });
-            continue;
-        };
-        let Some(info) = infos[i].as_mut() else {
-            continue;
-        };
-        match info.kind.desc.param(&exposed.param) {
-            None => errors.push(CompileError::Exposed {
-                name: name.clone(),
-                why: format!(
-                    "names parameter `{}` of `{}`, which kind `{}` does not have",
-                    exposed.param, exposed.node, info.kind.desc.name
-                ),
-            }),
-            Some(p) => match crate::registry::validate_param(p, value) {
-                Ok(()) => {
-                    info.params.insert(exposed.param.clone(), value.clone());
+        let mut targets = vec![(exposed.node.as_str(), exposed.param.as_str())];
+        for extra in &exposed.also {
+            match extra.split_once('.') {
+                Some((node, param)) if !node.is_empty() && !param.is_empty() => {
+                    targets.push((node, param))
                 }
-                Err(why) => errors.push(CompileError::Exposed {
+                _ => errors.push(CompileError::Exposed {
                     name: name.clone(),
-                    why,
+                    why: format!("`also` entry `{extra}` is not of the form `node.param`"),
                 }),
-            },
+            }
+        }
+        for (node, param) in targets {
+            let Some(&i) = index.get(node) else {
+                errors.push(CompileError::Exposed {
+                    name: name.clone(),
+                    why: format!("names node `{node}`, which is not in the graph"),
+                });
+                continue;
+            };
+            let Some(info) = infos[i].as_mut() else {
+                continue;
+            };
+            match info.kind.desc.param(param) {
+                None => errors.push(CompileError::Exposed {
+                    name: name.clone(),
+                    why: format!(
+                        "names parameter `{param}` of `{node}`, which kind `{}` does not have",
+                        info.kind.desc.name
+                    ),
+                }),
+                Some(p) => match crate::registry::validate_param(p, value) {
+                    Ok(()) => {
+                        info.params.insert(param.to_string(), value.clone());
+                    }
+                    Err(why) => errors.push(CompileError::Exposed {
+                        name: name.clone(),
+                        why,
+                    }),
+                },
+            }
         }
     }
     for name in request.exposed.keys() {
@@ -712,10 +726,19 @@ impl<'a, 'g> Builder<'a, 'g> {
                 .and_then(|s| s.reflection.uniform.as_ref())
                 .map(|layout| uniform_bytes(layout, &info.params))
                 .unwrap_or_default();
+            // Built-in kinds read all their parameters; shader kinds only the `Text` ones
+            // (file textures), the rest travels in the uniform.
             let params = if desc.builtin.is_some() {
                 info.params.clone()
             } else {
-                BTreeMap::new()
+                info.params
+                    .iter()
+                    .filter(|(k, _)| {
+                        desc.param(k)
+                            .is_some_and(|p| p.ty == crate::registry::ParamType::Text)
+                    })
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect()
             };
             for &p in &passes {
                 let pass_desc = &desc.passes[p];

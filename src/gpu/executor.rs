@@ -42,6 +42,8 @@ pub struct FrameInputs<'a> {
     pub scene: Option<&'a mut SceneGpu>,
     /// node id → linear RGBA image at the node's output size.
     pub images: HashMap<String, &'a TargetImage>,
+    /// (node id, parameter) → file texture at its own size (see [`BindingKind::File`]).
+    pub files: HashMap<(String, String), &'a TargetImage>,
 }
 
 fn view_of<'p>(
@@ -53,6 +55,11 @@ fn view_of<'p>(
     pool.get(slot)
         .map(|t| &t.view)
         .ok_or_else(|| GpuError::Other(format!("no texture for slot {slot}")))
+}
+
+/// Staging key of a file texture (node ids and parameter names contain no `/`).
+fn file_key(node: &str, param: &str) -> String {
+    format!("{node}/{param}")
 }
 
 pub struct Executor {
@@ -181,6 +188,9 @@ impl Executor {
                             .iter()
                             .filter_map(|b| match &b.kind {
                                 BindingKind::Texture(name) => Some((b.binding, read_format(name))),
+                                BindingKind::File(_) => {
+                                    Some((b.binding, TargetFormat::Rgba16Float))
+                                }
                                 _ => None,
                             })
                             .collect(),
@@ -214,6 +224,38 @@ impl Executor {
                             }
                         }
                     }
+                    for b in &reflected.bindings {
+                        if let BindingKind::File(param) = &b.kind {
+                            match inputs.files.get(&(pass.node.clone(), param.clone())) {
+                                Some(image) => {
+                                    self.staging_for(ctx, &file_key(&pass.node, param), image)?
+                                }
+                                None => {
+                                    self.pool.zero_view(
+                                        &ctx.device,
+                                        &ctx.queue,
+                                        TargetFormat::Rgba16Float,
+                                    );
+                                }
+                            }
+                        }
+                    }
+                    let file_views: HashMap<String, wgpu::TextureView> = reflected
+                        .bindings
+                        .iter()
+                        .filter_map(|b| match &b.kind {
+                            BindingKind::File(param)
+                                if inputs
+                                    .files
+                                    .contains_key(&(pass.node.clone(), param.clone())) =>
+                            {
+                                self.image_staging.get(&file_key(&pass.node, param)).map(
+                                    |(_, t)| (param.clone(), t.create_view(&Default::default())),
+                                )
+                            }
+                            _ => None,
+                        })
+                        .collect();
                     let mut entries = Vec::new();
                     for b in &reflected.bindings {
                         let resource = match &b.kind {
@@ -244,6 +286,16 @@ impl Executor {
                                     ),
                                 }
                             }
+                            BindingKind::File(param) => match file_views.get(param) {
+                                Some(view) => wgpu::BindingResource::TextureView(view),
+                                None => wgpu::BindingResource::TextureView(
+                                    self.pool
+                                        .zero_view_cached(TargetFormat::Rgba16Float)
+                                        .ok_or_else(|| {
+                                            GpuError::Other("zero texture missing".to_string())
+                                        })?,
+                                ),
+                            },
                             BindingKind::Sampler(SamplerKind::Linear) => {
                                 wgpu::BindingResource::Sampler(&self.pipelines.linear_sampler)
                             }

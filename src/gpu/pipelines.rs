@@ -198,7 +198,7 @@ impl PipelineCache {
                         has_dynamic_offset: false,
                         min_binding_size: None,
                     },
-                    BindingKind::Texture(_) => {
+                    BindingKind::Texture(_) | BindingKind::File(_) => {
                         let format = key
                             .reads
                             .iter()

@@ -119,6 +119,10 @@ impl Node {
 pub struct Exposed {
     pub node: String,
     pub param: String,
+    /// Further `node.param` targets that receive the same value (a style global such as the
+    /// paper colour feeds several passes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub also: Vec<String>,
     pub default: ParamValue,
     /// Slider range of the control (the editor and presets need one).
     pub range: (f64, f64),

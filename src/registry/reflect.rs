@@ -36,6 +36,9 @@ pub enum BindingKind {
     Frame,
     /// A texture read by the pass; the name is an input socket or an internal target.
     Texture(String),
+    /// A file texture: the image named by the `Text` parameter of the same name, at its own
+    /// size, values as stored (no colour conversion).
+    File(String),
     Sampler(SamplerKind),
 }
 
@@ -118,6 +121,7 @@ pub fn reflect(desc: &Descriptor, shader: &ComposedShader) -> Result<Reflection,
     let mut uniform = None;
     let mut textures: Vec<(naga::Handle<naga::GlobalVariable>, String, u32)> = Vec::new();
     let mut samplers = Vec::new();
+    let mut files: Vec<(naga::Handle<naga::GlobalVariable>, String, u32)> = Vec::new();
     let mut params_handle = None;
     let mut frame_handle = None;
 
@@ -213,11 +217,15 @@ pub fn reflect(desc: &Descriptor, shader: &ComposedShader) -> Result<Reflection,
                     ));
                     continue;
                 }
+                if desc.param(&name).is_some_and(|p| p.ty == ParamType::Text) {
+                    files.push((handle, name, binding.binding));
+                    continue;
+                }
                 if desc.input(&name).is_none()
                     && !desc.internals.iter().any(|s| s.name == name)
                 {
                     errors.push(format!(
-                        "texture `{name}` (binding {}) matches no input socket or internal target; the descriptor has inputs [{}]",
+                        "texture `{name}` (binding {}) matches no input socket, internal target or `Text` parameter (file texture); the descriptor has inputs [{}]",
                         binding.binding,
                         desc.inputs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
                     ));
@@ -311,6 +319,14 @@ pub fn reflect(desc: &Descriptor, shader: &ComposedShader) -> Result<Reflection,
                 binding: *binding,
                 kind: BindingKind::Texture(name.clone()),
             });
+        }
+        for (h, name, binding) in &files {
+            if !uses[*h].is_empty() {
+                bindings.push(ReflectedBinding {
+                    binding: *binding,
+                    kind: BindingKind::File(name.clone()),
+                });
+            }
         }
         for (h, kind, binding) in &samplers {
             if !uses[*h].is_empty() {

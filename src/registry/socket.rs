@@ -19,10 +19,13 @@ pub enum SocketType {
     Tensor,
     /// Paper or canvas: U inclination, V inclination, height.
     Substrate,
+    /// Edge data of the watercolor filters (MNPR's edgeTarget): r edge magnitude, g
+    /// edge-darkening gradient, b gaps & overlaps gradient, a bleeding mask.
+    Edges,
 }
 
 impl SocketType {
-    pub const ALL: [SocketType; 7] = [
+    pub const ALL: [SocketType; 8] = [
         SocketType::Color,
         SocketType::Depth,
         SocketType::Control,
@@ -30,6 +33,7 @@ impl SocketType {
         SocketType::Vector,
         SocketType::Tensor,
         SocketType::Substrate,
+        SocketType::Edges,
     ];
 
     /// The format a target of this type gets at a given precision.

@@ -1,0 +1,618 @@
+//! The watercolor nodes (thesis chapter 5) on the GPU against f64 CPU references of the
+//! thesis formulas, on synthetic inputs loaded from EXR files: eqs. 5.1-5.6 and C^(1+E_d),
+//! algorithm 2's depth rules (figure 5.17), algorithm 1 on a two-colour edge, and zero
+//! controls leaving the image alone.
+
+mod common;
+
+use atelier::gpu::TargetImage;
+use atelier::graph::SocketRef;
+use atelier::project::LoadedGraph;
+use atelier::render::{RenderRequest, Renderer};
+use std::path::Path;
+
+/// Values as the GPU sees them after the f16 upload.
+fn f16(v: f64) -> f64 {
+    f64::from(half::f16::from_f64(v).to_f32())
+}
+
+fn luma(c: [f64; 3]) -> f64 {
+    0.241 * c[0] + 0.691 * c[1] + 0.068 * c[2]
+}
+
+/// Writes a float EXR of `w` x `h` whose pixels come from `f`.
+fn exr(dir: &Path, name: &str, w: u32, h: u32, f: impl Fn(u32, u32) -> [f32; 4]) {
+    let img = image::Rgba32FImage::from_fn(w, h, |x, y| image::Rgba(f(x, y)));
+    image::DynamicImage::ImageRgba32F(img)
+        .save(dir.join(format!("{name}.exr")))
+        .expect("write exr");
+}
+
+/// Reads `f(x, y)` back as the GPU received it (f16).
+fn input(f: &impl Fn(u32, u32) -> [f32; 4], x: u32, y: u32) -> [f64; 4] {
+    let v = f(x, y);
+    [
+        f16(f64::from(v[0])),
+        f16(f64::from(v[1])),
+        f16(f64::from(v[2])),
+        f16(f64::from(v[3])),
+    ]
+}
+
+/// Renders `target` of a graph whose body (`nodes` and `links` entries) is given; `inputs`
+/// names EXR files in `dir` that become `image` nodes of the same name plus `NAME_data`
+/// (`as_data`) nodes for typed inputs.
+fn render(
+    dir: &Path,
+    inputs: &[&str],
+    nodes: &str,
+    links: &str,
+    target: &str,
+    size: (u32, u32),
+) -> TargetImage {
+    let mut node_text = String::new();
+    for name in inputs {
+        node_text.push_str(&format!(
+            r#""{name}": (kind: "image", params: {{"path": "{name}.exr"}}), "{name}_data": (kind: "as_data"), "#
+        ));
+    }
+    let mut link_text = String::new();
+    for name in inputs {
+        link_text.push_str(&format!(r#"("{name}.color", "{name}_data.color"), "#));
+    }
+    let text = format!(
+        r#"Graph(format: 1, nodes: {{ {node_text} {nodes} }}, links: [ {link_text} {links} ])"#
+    );
+    let project = common::project();
+    let loaded = LoadedGraph {
+        graph: common::graph(&text),
+        path: dir.join("test.ron"),
+    };
+    let (node, socket) = target.split_once('.').expect("target is NODE.SOCKET");
+    let request = RenderRequest {
+        width: size.0,
+        height: size.1,
+        target: Some(SocketRef::new(node, socket)),
+        ..Default::default()
+    };
+    let mut renderer = Renderer::new_headless().expect("a Vulkan adapter (lavapipe)");
+    let r = renderer
+        .render(&project, &loaded, &request)
+        .unwrap_or_else(|e| panic!("render {target}: {e}"));
+    assert_eq!(r.image.non_finite_count(), 0, "{target} holds NaN or Inf");
+    r.image
+}
+
+fn close(gpu: f32, cpu: f64, what: &str) {
+    let tol = 3e-3 + 3e-3 * cpu.abs();
+    assert!(
+        (f64::from(gpu) - cpu).abs() <= tol,
+        "{what}: GPU {gpu} vs f64 reference {cpu}"
+    );
+}
+
+const W: u32 = 24;
+const H: u32 = 16;
+
+fn colour_ramp(x: u32, y: u32) -> [f32; 4] {
+    // Includes exact 0 and 1 and a dark, a mid and a saturated colour.
+    let t = x as f32 / (W - 1) as f32;
+    [t, (1.0 - t) * 0.6, ((x + y) % 5) as f32 / 4.0, 1.0]
+}
+
+#[test]
+fn pigment_density_is_equation_5_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let ctrl = |_x: u32, y: u32| [0.0, 0.0, -1.5 + 3.5 * y as f32 / (H - 1) as f32, 0.0];
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "ctrl", W, H, ctrl);
+    let paper = [0.9, 0.85, 0.8];
+    let img = render(
+        dir.path(),
+        &["c", "ctrl"],
+        r#""k": (kind: "pigment_density", params: {"substrate_color": [0.9, 0.85, 0.8]})"#,
+        r#"("c.color", "k.color"), ("ctrl_data.control", "k.pigment_ctrl")"#,
+        "k.color",
+        (W, H),
+    );
+    for y in 0..H {
+        for x in 0..W {
+            let c = input(&colour_ramp, x, y);
+            let d_fx = input(&ctrl, x, y)[2];
+            let p = img.pixel(x, y);
+            for i in 0..3 {
+                // Eq. 5.1; below d_fx = -1 the colour is the paper's (fade factor 0).
+                let expected = if d_fx >= 0.0 {
+                    c[i].powf(d_fx + 1.0)
+                } else {
+                    let d = (d_fx + 1.0).max(0.0);
+                    d * (c[i].max(1e-6).powf(d) - paper[i]) + paper[i]
+                };
+                close(
+                    p[i],
+                    expected,
+                    &format!("eq. 5.1 at ({x}, {y}) channel {i}"),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn substrate_roughness_is_equation_5_2_and_inclinations_follow_the_height() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 16;
+    let height = |x: u32, y: u32| {
+        let v = 0.5 + 0.4 * ((x as f32 * 0.9).sin() * (y as f32 * 0.6).cos());
+        [v, v, v, 1.0]
+    };
+    exr(dir.path(), "paper", n, n, height);
+    let (roughness, relief) = (1.5, 0.5);
+    let img = render(
+        dir.path(),
+        &[],
+        r#""k": (kind: "substrate", params: {"paper": "paper.exr", "roughness": 1.5, "relief": 0.5})"#,
+        "",
+        "k.substrate",
+        (n, n),
+    );
+    let h = |x: i64, y: i64| {
+        let w = i64::from(n);
+        input(&height, x.rem_euclid(w) as u32, y.rem_euclid(w) as u32)[0]
+    };
+    for y in 0..i64::from(n) {
+        for x in 0..i64::from(n) {
+            let p = img.pixel(x as u32, y as u32);
+            let rough = |v: f64| (v - 0.5) * roughness + 0.5;
+            close(
+                p[2],
+                rough(h(x, y)),
+                &format!("eq. 5.2 height at ({x}, {y})"),
+            );
+            let u = 0.5 - 0.5 * relief * (h(x + 1, y) - h(x - 1, y));
+            let v = 0.5 + 0.5 * relief * (h(x, y + 1) - h(x, y - 1));
+            close(p[0], rough(u), &format!("U inclination at ({x}, {y})"));
+            close(p[1], rough(v), &format!("V inclination at ({x}, {y})"));
+        }
+    }
+    // The paper tiles: a render twice its size repeats it exactly.
+    let big = render(
+        dir.path(),
+        &[],
+        r#""k": (kind: "substrate", params: {"paper": "paper.exr"})"#,
+        "",
+        "k.substrate",
+        (2 * n, n),
+    );
+    for y in 0..n {
+        for x in 0..n {
+            assert_eq!(big.pixel(x, y), big.pixel(x + n, y), "tiling at ({x}, {y})");
+        }
+    }
+}
+
+#[test]
+fn pigment_application_is_equations_5_3_to_5_5() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = |x: u32, y: u32| {
+        let h = ((x * 7 + y * 3) % 11) as f32 / 10.0;
+        [0.5, 0.5, h, 0.0]
+    };
+    let ctrl = |_x: u32, y: u32| [0.0, -1.0 + 2.0 * y as f32 / (H - 1) as f32, 0.0, 0.0];
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "paper", W, H, paper);
+    exr(dir.path(), "ctrl", W, H, ctrl);
+    let (density, t_dry, cs) = (1.5, 6.0, [0.95, 0.9, 0.85]);
+    let img = render(
+        dir.path(),
+        &["c", "paper", "ctrl"],
+        r#""k": (kind: "pigment_application", params: {"pigment_density": 1.5, "dry_brush_threshold": 6.0, "substrate_color": [0.95, 0.9, 0.85]})"#,
+        r#"("c.color", "k.color"), ("paper_data.substrate", "k.substrate"), ("ctrl_data.control", "k.pigment_ctrl")"#,
+        "k.color",
+        (W, H),
+    );
+    let (mut dry, mut granulated) = (0, 0);
+    for y in 0..H {
+        for x in 0..W {
+            let c = input(&colour_ramp, x, y);
+            let h_r = input(&paper, x, y)[2];
+            let a = input(&ctrl, x, y)[1];
+            // Thesis convention: a_fx = -a (negative application is dry-brush).
+            let a_fx = -a;
+            let rgb = [c[0], c[1], c[2]];
+            let expected: Vec<f64> = if h_r < a_fx {
+                dry += 1;
+                let t = (t_dry * (h_r - a_fx).abs()).min(1.0);
+                (0..3).map(|i| t * (cs[i] - c[i]) + c[i]).collect()
+            } else {
+                granulated += 1;
+                let mut d_a = a.abs() + 0.2;
+                d_a *= 3.0 * luma(rgb).clamp(0.0, 1.0) + 1.0; // eq. 5.4
+                d_a = 1.0 + d_a * density * (1.0 - h_r); // eq. 5.5
+                let diff = ((0..3).map(|i| (rgb[i] - cs[i]).powi(2)).sum::<f64>()).sqrt();
+                let fade = (5.0 * diff).min(1.0);
+                (0..3)
+                    .map(|i| c[i] + fade * (c[i].max(1e-6).powf(d_a) - c[i]))
+                    .collect()
+            };
+            let p = img.pixel(x, y);
+            for i in 0..3 {
+                close(
+                    p[i],
+                    expected[i],
+                    &format!("eq. 5.3 at ({x}, {y}) channel {i}"),
+                );
+            }
+        }
+    }
+    assert!(
+        dry > 20 && granulated > 20,
+        "both cases covered: {dry} dry, {granulated} granulated"
+    );
+}
+
+#[test]
+fn substrate_lighting_is_equation_5_6() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = |x: u32, y: u32| {
+        [
+            0.5 + 0.45 * ((x as f32) * 0.7).sin(),
+            0.5 + 0.45 * ((y as f32) * 0.5).cos(),
+            0.5,
+            0.0,
+        ]
+    };
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "paper", W, H, paper);
+    let img = render(
+        dir.path(),
+        &["c", "paper"],
+        r#""k": (kind: "substrate_lighting", params: {"shading": 0.7, "light_direction": 135.0, "light_tilt": 30.0})"#,
+        r#"("c.color", "k.color"), ("paper_data.substrate", "k.substrate")"#,
+        "k.color",
+        (W, H),
+    );
+    let (dir_deg, tilt_deg, shading) = (135.0f64, 30.0f64, 0.7);
+    let l = [
+        dir_deg.to_radians().sin() * tilt_deg.to_radians().cos(),
+        dir_deg.to_radians().cos() * tilt_deg.to_radians().cos(),
+        tilt_deg.to_radians().sin(),
+    ];
+    for y in 0..H {
+        for x in 0..W {
+            let s = input(&paper, x, y);
+            let n = [2.0 * (s[0] - 0.5), -2.0 * (s[1] - 0.5), 1.0];
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            let ln = (l[0] * n[0] + l[1] * n[1] + l[2] * n[2]) / len;
+            let lit = 1.0 - shading * (1.0 - ln.max(0.0));
+            let c = input(&colour_ramp, x, y);
+            let p = img.pixel(x, y);
+            for i in 0..3 {
+                close(
+                    p[i],
+                    c[i] * lit,
+                    &format!("eq. 5.6 at ({x}, {y}) channel {i}"),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn edge_darkening_is_c_to_the_one_plus_e_d() {
+    let dir = tempfile::tempdir().unwrap();
+    let edges = |x: u32, y: u32| {
+        [
+            0.0,
+            x as f32 / (W - 1) as f32,
+            0.0,
+            if y % 4 == 3 { 0.2 } else { 0.0 },
+        ]
+    };
+    let ctrl = |_x: u32, y: u32| [-1.5 + 2.5 * y as f32 / (H - 1) as f32, 0.0, 0.0, 0.0];
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "e", W, H, edges);
+    exr(dir.path(), "ctrl", W, H, ctrl);
+    let intensity = 1.5;
+    let img = render(
+        dir.path(),
+        &["c", "e", "ctrl"],
+        r#""k": (kind: "edge_darkening", params: {"intensity": 1.5})"#,
+        r#"("c.color", "k.color"), ("e_data.edges", "k.edges"), ("ctrl_data.control", "k.edge_ctrl")"#,
+        "k.color",
+        (W, H),
+    );
+    for y in 0..H {
+        for x in 0..W {
+            let c = input(&colour_ramp, x, y);
+            let e = input(&edges, x, y);
+            let mut k = input(&ctrl, x, y)[0];
+            if k > 0.0 {
+                k *= 5.0;
+            }
+            let paper_distance = ((0..3).map(|i| (c[i] - 1.0).powi(2)).sum::<f64>()).sqrt();
+            let e_d = e[1]
+                * intensity
+                * (1.0 + k).max(0.0)
+                * (5.0 * paper_distance).min(1.0)
+                * (1.0 - 3.0 * e[3]).clamp(0.0, 1.0);
+            let p = img.pixel(x, y);
+            for i in 0..3 {
+                let expected = c[i].max(1e-8).powf(1.0 + e_d);
+                close(
+                    p[i],
+                    expected,
+                    &format!("C^(1+E_d) at ({x}, {y}) channel {i}"),
+                );
+            }
+        }
+    }
+}
+
+/// f64 reference of the separable bleeding (algorithm 2) as the node runs it: horizontal on
+/// (colour, control), vertical on the horizontal result. Returns rgba per pixel.
+fn cpu_bleeding(
+    w: usize,
+    h: usize,
+    color: &[[f64; 3]],
+    control: &[f64],
+    depth: &[f64],
+    radius: i64,
+    threshold: f64,
+) -> Vec<[f64; 4]> {
+    let sigma = 2.0 * radius as f64;
+    let pass = |src: &[[f64; 4]], dx: i64, dy: i64| -> Vec<[f64; 4]> {
+        let mut out = vec![[0.0; 4]; w * h];
+        for y in 0..h as i64 {
+            for x in 0..w as i64 {
+                let i = (y as usize) * w + x as usize;
+                let s = src[i];
+                let sd = depth[i];
+                let (mut sum, mut total) = ([0.0; 4], 0.0);
+                for a in -radius..=radius {
+                    let nx = (x + a * dx).clamp(0, w as i64 - 1);
+                    let ny = (y + a * dy).clamp(0, h as i64 - 1);
+                    let j = (ny as usize) * w + nx as usize;
+                    let d = src[j];
+                    let weight = (-0.5 * (a * a) as f64 / (sigma * sigma)).exp();
+                    let reach = a.abs() as f64 / radius as f64;
+                    let mut take = s;
+                    if d[3].max(s[3]) >= reach {
+                        let source_behind = (sd - threshold) > depth[j];
+                        if (d[3] > 0.0 && source_behind) || (s[3] > 0.0 && !source_behind) {
+                            take = d;
+                        }
+                    }
+                    for c in 0..4 {
+                        sum[c] += weight * take[c];
+                    }
+                    total += weight;
+                }
+                out[i] = sum.map(|v| v / total);
+            }
+        }
+        out
+    };
+    let src: Vec<[f64; 4]> = (0..w * h)
+        .map(|i| [color[i][0], color[i][1], color[i][2], control[i]])
+        .collect();
+    let horizontal = pass(&src, 1, 0);
+    // The intermediate target is f16 at the final tier.
+    let horizontal: Vec<[f64; 4]> = horizontal.iter().map(|p| p.map(f16)).collect();
+    pass(&horizontal, 0, 1)
+}
+
+/// Two layers as in thesis figure 5.17: a vertical foreground bar (depth 0.2) over a
+/// background (depth 0.8); `bar_bleeds` says which of the two carries the bleeding control.
+fn two_layers(dir: &Path, bar_bleeds: bool) -> (TargetImage, Vec<[f64; 4]>) {
+    let (w, h) = (32u32, 8u32);
+    let bar = |x: u32| (14..18).contains(&x);
+    let colour = move |x: u32, _y: u32| {
+        if bar(x) {
+            [0.1, 0.2, 0.9, 1.0]
+        } else {
+            [0.9, 0.2, 0.1, 1.0]
+        }
+    };
+    let control = move |x: u32, _y: u32| {
+        let c = if bar(x) == bar_bleeds { 1.0 } else { 0.0 };
+        [0.0, 0.0, c, 0.0]
+    };
+    let depth = move |x: u32, _y: u32| {
+        let d = if bar(x) { 0.2 } else { 0.8 };
+        [d, d, d, 1.0]
+    };
+    exr(dir, "c", w, h, colour);
+    exr(dir, "ctrl", w, h, control);
+    exr(dir, "d", w, h, depth);
+    let img = render(
+        dir,
+        &["c", "ctrl", "d"],
+        r#""edges": (kind: "constant"), "k": (kind: "watercolor_filters", params: {"bleeding_radius": 6})"#,
+        r#"("c.color", "k.color"), ("edges.mask", "k.edges"), ("d_data.depth", "k.depth"), ("ctrl_data.control", "k.abstraction_ctrl")"#,
+        "k.bleeding",
+        (w, h),
+    );
+    let n = (w * h) as usize;
+    let at = |i: usize| ((i as u32) % w, (i as u32) / w);
+    let colours: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let v = input(&colour, at(i).0, at(i).1);
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    let controls: Vec<f64> = (0..n)
+        .map(|i| input(&control, at(i).0, at(i).1)[2])
+        .collect();
+    let depths: Vec<f64> = (0..n).map(|i| input(&depth, at(i).0, at(i).1)[0]).collect();
+    let cpu = cpu_bleeding(
+        w as usize, h as usize, &colours, &controls, &depths, 6, 0.0002,
+    );
+    for (i, expected) in cpu.iter().enumerate() {
+        let (x, y) = at(i);
+        let p = img.pixel(x, y);
+        for c in 0..4 {
+            close(
+                p[c],
+                expected[c],
+                &format!("algorithm 2 at ({x}, {y}) channel {c}"),
+            );
+        }
+    }
+    (img, cpu)
+}
+
+#[test]
+fn bleeding_does_not_leak_from_an_unbled_foreground() {
+    let dir = tempfile::tempdir().unwrap();
+    let (img, _) = two_layers(dir.path(), false);
+    // The bar stays blue, and the bleeding background next to it takes none of its blue.
+    for y in 0..8 {
+        let bar = img.pixel(15, y);
+        assert!(bar[2] > 0.85 && bar[0] < 0.15, "bar pixel {bar:?}");
+        for x in [12, 13, 18, 19] {
+            let bg = img.pixel(x, y);
+            assert!(
+                (bg[2] - 0.1).abs() < 0.01 && (bg[0] - 0.9).abs() < 0.01,
+                "background at ({x}, {y}) took colour from the un-bled bar: {bg:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_bleeding_foreground_bleeds_into_and_from_an_unbled_background() {
+    let dir = tempfile::tempdir().unwrap();
+    let (img, _) = two_layers(dir.path(), true);
+    for y in 0..8 {
+        // The bar's blue spreads over the background beside it…
+        let beside = img.pixel(13, y);
+        assert!(beside[2] > 0.2, "no blue bled beside the bar: {beside:?}");
+        // …and the bar takes the background's red in.
+        let edge = img.pixel(14, y);
+        assert!(edge[0] > 0.2, "the bar took no red: {edge:?}");
+        // Beyond the radius nothing changes.
+        let far = img.pixel(2, y);
+        assert!(
+            (far[2] - 0.1).abs() < 0.01,
+            "far background changed: {far:?}"
+        );
+    }
+}
+
+#[test]
+fn gaps_and_overlaps_mix_at_overlaps_and_show_the_paper_at_gaps() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (32u32, 16u32);
+    let boundary = 16.0f32;
+    // Yellow meets blue; the edge band is a triangle three pixels wide either side.
+    let colour = move |x: u32, _y: u32| {
+        if (x as f32) < boundary {
+            [0.9, 0.8, 0.05, 1.0]
+        } else {
+            [0.05, 0.1, 0.8, 1.0]
+        }
+    };
+    let edges = move |x: u32, _y: u32| {
+        let d = (x as f32 + 0.5 - boundary).abs();
+        [0.0, 0.0, (1.0 - d / 3.0).max(0.0), 0.0]
+    };
+    // Top half overlaps (+1), bottom half gaps (-1).
+    let ctrl = move |_x: u32, y: u32| [0.0, 0.0, if y < h / 2 { 1.0 } else { -1.0 }, 0.0];
+    exr(dir.path(), "c", w, h, colour);
+    exr(dir.path(), "e", w, h, edges);
+    exr(dir.path(), "ctrl", w, h, ctrl);
+    let img = render(
+        dir.path(),
+        &["c", "e", "ctrl"],
+        r#""k": (kind: "gaps_overlaps", params: {"width": 3, "substrate_color": [1.0, 0.97, 0.9]})"#,
+        r#"("c.color", "k.color"), ("e_data.edges", "k.edges"), ("ctrl_data.control", "k.edge_ctrl")"#,
+        "k.color",
+        (w, h),
+    );
+    // Overlap: the yellow pixel at the boundary mixes with the blue across it into a green.
+    let o = img.pixel(15, 3);
+    assert!(
+        o[1] > o[0] && o[1] > o[2],
+        "overlap of yellow and blue is not green: {o:?}"
+    );
+    // Gap: the pixels at the boundary show the paper.
+    for x in [15, 16] {
+        let g = img.pixel(x, 12);
+        for (c, paper) in [1.0, 0.97, 0.9].iter().enumerate() {
+            close(g[c], *paper, &format!("gap at ({x}, 12) channel {c}"));
+        }
+    }
+    // Away from the edge both washes are untouched.
+    for y in [3, 12] {
+        let left = img.pixel(4, y);
+        let right = img.pixel(28, y);
+        close(left[0], f16(0.9), "left wash");
+        close(right[2], f16(0.8), "right wash");
+    }
+}
+
+#[test]
+fn zero_controls_and_neutral_globals_leave_the_image_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    exr(dir.path(), "c", W, H, colour_ramp);
+    let zero = r#""zero": (kind: "constant", params: {"value": [0.0, 0.0, 0.0, 0.0]}), "flat": (kind: "constant", params: {"value": [0.5, 0.5, 0.5, 0.0]})"#;
+    // Each node with zero control maps (and the global that has no neutral control value
+    // turned off) returns its input.
+    let cases = [
+        (
+            r#""k": (kind: "pigment_density")"#,
+            r#"("c.color", "k.color"), ("zero.control", "k.pigment_ctrl")"#,
+            "k.color",
+        ),
+        (
+            r#""k": (kind: "pigment_application", params: {"pigment_density": 0.0})"#,
+            r#"("c.color", "k.color"), ("zero.substrate", "k.substrate"), ("zero.control", "k.pigment_ctrl")"#,
+            "k.color",
+        ),
+        (
+            r#""k": (kind: "edge_darkening")"#,
+            r#"("c.color", "k.color"), ("zero.edges", "k.edges"), ("zero.control", "k.edge_ctrl")"#,
+            "k.color",
+        ),
+        (
+            r#""k": (kind: "gaps_overlaps")"#,
+            r#"("c.color", "k.color"), ("zero.edges", "k.edges"), ("zero.control", "k.edge_ctrl")"#,
+            "k.color",
+        ),
+        (
+            r#""k": (kind: "watercolor_filters")"#,
+            r#"("c.color", "k.color"), ("zero.mask", "k.edges"), ("zero.depth", "k.depth"), ("zero.control", "k.abstraction_ctrl"), ("zero.control", "k.edge_ctrl")"#,
+            "k.bleeding",
+        ),
+        (
+            r#""f": (kind: "watercolor_filters"), "k": (kind: "bleeding_blend")"#,
+            r#"("c.color", "f.color"), ("zero.mask", "f.edges"), ("zero.depth", "f.depth"), ("c.color", "k.color"), ("f.bleeding", "k.bleeding")"#,
+            "k.color",
+        ),
+        (
+            r#""k": (kind: "substrate_distortion")"#,
+            r#"("c.color", "k.color"), ("zero.depth", "k.depth"), ("flat.substrate", "k.substrate"), ("zero.control", "k.substrate_ctrl")"#,
+            "k.color",
+        ),
+    ];
+    for (nodes, links, target) in cases {
+        let img = render(
+            dir.path(),
+            &["c"],
+            &format!("{zero}, {nodes}"),
+            links,
+            target,
+            (W, H),
+        );
+        for y in 0..H {
+            for x in 0..W {
+                let c = input(&colour_ramp, x, y);
+                let p = img.pixel(x, y);
+                for i in 0..3 {
+                    close(p[i], c[i], &format!("{nodes} at ({x}, {y}) channel {i}"));
+                }
+            }
+        }
+    }
+}
