@@ -125,6 +125,36 @@ fn fbm(u: f64, v: f64, period: (i64, i64), octaves: u32, gain: f64, seed: u32) -
     sum / norm
 }
 
+/// The un-normalized height of a paper at (u, v); periodic with period 1 in both, since every
+/// lattice has a whole number of cells across the unit square and wraps there.
+pub fn raw_height(paper: Paper, u: f64, v: f64, seed: u32) -> f64 {
+    match paper {
+        Paper::Rough => {
+            // Deep rounded tooth (the cells' ridges inverted into bumps) over a broad
+            // undulation, plus a little grain.
+            let tooth = 1.0 - fbm(u, v, (96, 96), 3, 0.5, seed).abs();
+            let broad = fbm(u, v, (12, 12), 2, 0.5, seed ^ 0x51);
+            let grain = fbm(u, v, (384, 384), 1, 0.5, seed ^ 0x77);
+            0.65 * tooth * tooth + 0.25 * broad + 0.1 * grain
+        }
+        Paper::ColdPress => {
+            // Medium tooth and felt fibres: noise stretched along each axis (cells of
+            // 10 x 1 lattice units) crossing each other.
+            let tooth = 1.0 - fbm(u, v, (160, 160), 2, 0.5, seed).abs();
+            let fibres_h = fbm(u, v, (24, 256), 2, 0.5, seed ^ 0x13);
+            let fibres_v = fbm(u, v, (256, 24), 2, 0.5, seed ^ 0x29);
+            let grain = fbm(u, v, (512, 512), 1, 0.5, seed ^ 0x3b);
+            0.55 * tooth + 0.15 * (fibres_h + fibres_v) + 0.15 * grain
+        }
+        Paper::Smooth => {
+            // Hot-pressed: fine grain and faint fibres only.
+            let grain = fbm(u, v, (256, 256), 2, 0.6, seed);
+            let fibres = fbm(u, v, (48, 384), 1, 0.5, seed ^ 0x45);
+            0.7 * grain + 0.3 * fibres
+        }
+    }
+}
+
 /// Generates a seamless paper height map of `size`² texels.
 pub fn generate(paper: Paper, size: u32, seed: u32) -> HeightMap {
     let n = size.max(1);
@@ -133,32 +163,7 @@ pub fn generate(paper: Paper, size: u32, seed: u32) -> HeightMap {
         for x in 0..n {
             let u = f64::from(x) / f64::from(n);
             let v = f64::from(y) / f64::from(n);
-            let h = match paper {
-                Paper::Rough => {
-                    // Deep rounded tooth (the cells' ridges inverted into bumps) over a broad
-                    // undulation, plus a little grain.
-                    let tooth = 1.0 - fbm(u, v, (96, 96), 3, 0.5, seed).abs();
-                    let broad = fbm(u, v, (12, 12), 2, 0.5, seed ^ 0x51);
-                    let grain = fbm(u, v, (384, 384), 1, 0.5, seed ^ 0x77);
-                    0.65 * tooth * tooth + 0.25 * broad + 0.1 * grain
-                }
-                Paper::ColdPress => {
-                    // Medium tooth and felt fibres: noise stretched along each axis (cells of
-                    // 10 x 1 lattice units) crossing each other.
-                    let tooth = 1.0 - fbm(u, v, (160, 160), 2, 0.5, seed).abs();
-                    let fibres_h = fbm(u, v, (24, 256), 2, 0.5, seed ^ 0x13);
-                    let fibres_v = fbm(u, v, (256, 24), 2, 0.5, seed ^ 0x29);
-                    let grain = fbm(u, v, (512, 512), 1, 0.5, seed ^ 0x3b);
-                    0.55 * tooth + 0.15 * (fibres_h + fibres_v) + 0.15 * grain
-                }
-                Paper::Smooth => {
-                    // Hot-pressed: fine grain and faint fibres only.
-                    let grain = fbm(u, v, (256, 256), 2, 0.6, seed);
-                    let fibres = fbm(u, v, (48, 384), 1, 0.5, seed ^ 0x45);
-                    0.7 * grain + 0.3 * fibres
-                }
-            };
-            raw.push(h);
+            raw.push(raw_height(paper, u, v, seed));
         }
     }
     // Normalize to [0, 1] (robustly: 0.1 % tails clipped); smooth paper keeps a shallow range.

@@ -97,7 +97,7 @@ fn descriptor_that_disagrees_with_its_wgsl_names_both_files() {
     let prefix = "nodes/util/tint.ron and shaders/util/tint.wgsl disagree: ";
     assert!(
         errors.contains(&format!(
-            "{prefix}texture `colour` (binding 1) matches no input socket or internal target; the descriptor has inputs [color]"
+            "{prefix}texture `colour` (binding 1) matches no input socket, internal target or `Text` parameter (file texture); the descriptor has inputs [color]"
         )),
         "{errors:#?}"
     );

@@ -131,23 +131,62 @@ fn library_change_reloads_exactly_the_importers() {
     let dir = common::temp_project();
     let mut s = session(dir.path(), "graphs/soft_glow.ron");
     let mut renderer = Renderer::new_headless().unwrap();
-    // Only gaussian_blur imports atelier::frame.
-    let frame = dir.path().join("shaders/lib/frame.wgsl");
-    let text = std::fs::read_to_string(&frame).unwrap();
-    std::fs::write(&frame, format!("{text}\n// touched\n")).unwrap();
-    let r = reload_after(&mut s, &mut renderer, &frame);
-    assert_eq!(r.kinds, ["gaussian_blur"]);
-    // atelier::sampling is imported by three kinds; atelier::color by the scene only.
-    let sampling = dir.path().join("shaders/lib/sampling.wgsl");
-    let text = std::fs::read_to_string(&sampling).unwrap();
-    std::fs::write(&sampling, format!("{text}\n// touched\n")).unwrap();
-    let r = reload_after(&mut s, &mut renderer, &sampling);
-    assert_eq!(r.kinds, ["blend", "channel_swizzle", "gaussian_blur"]);
-    let color = dir.path().join("shaders/lib/color.wgsl");
-    let text = std::fs::read_to_string(&color).unwrap();
-    std::fs::write(&color, format!("{text}\n// touched\n")).unwrap();
-    let r = reload_after(&mut s, &mut renderer, &color);
-    assert_eq!(r.kinds, ["scene"]);
+    // The expected importers come from a plain text scan of the project's files, independent
+    // of the registry's naga_oil composition.
+    for module in ["frame", "sampling", "color"] {
+        let lib = dir.path().join(format!("shaders/lib/{module}.wgsl"));
+        let text = std::fs::read_to_string(&lib).unwrap();
+        std::fs::write(&lib, format!("{text}\n// touched\n")).unwrap();
+        let r = reload_after(&mut s, &mut renderer, &lib);
+        let expected = importers(dir.path(), module);
+        assert!(!expected.is_empty(), "some kind imports atelier::{module}");
+        assert_eq!(r.kinds, expected, "touching atelier::{module}");
+    }
+}
+
+/// `atelier::NAME` modules a WGSL file imports directly.
+fn imports_of(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix("#import atelier::"))
+        .map(|rest| rest.split("::").next().unwrap_or("").trim().to_string())
+        .collect()
+}
+
+/// Kinds whose shader imports `module`, directly or through other library modules, sorted.
+fn importers(root: &std::path::Path, module: &str) -> Vec<String> {
+    let reaches = |start: &str| {
+        let mut todo = imports_of(start);
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(m) = todo.pop() {
+            if seen.insert(m.clone()) {
+                let lib = std::fs::read_to_string(root.join(format!("shaders/lib/{m}.wgsl")))
+                    .unwrap_or_default();
+                todo.extend(imports_of(&lib));
+            }
+        }
+        seen.contains(module)
+    };
+    let mut kinds = Vec::new();
+    let mut files = Vec::new();
+    atelier::registry::collect_files(&root.join("nodes"), "ron", &mut files);
+    for file in files {
+        let desc = std::fs::read_to_string(&file).unwrap();
+        let field = |key: &str| {
+            desc.split(key)
+                .nth(1)
+                .and_then(|rest| rest.split('"').nth(1))
+                .map(str::to_string)
+        };
+        let (Some(name), Some(shader)) = (field("name:"), field("shader:")) else {
+            continue;
+        };
+        let wgsl = std::fs::read_to_string(root.join("shaders").join(shader)).unwrap();
+        if reaches(&wgsl) {
+            kinds.push(name);
+        }
+    }
+    kinds.sort();
+    kinds
 }
 
 #[test]

@@ -1,4 +1,4 @@
-#import atelier::sampling::load_uv
+#import atelier::sampling::{load_uv, sample_bilinear}
 
 struct Params {
     intensity: f32,
@@ -27,7 +27,8 @@ fn darkening(c: vec3<f32>, e: vec4<f32>, control: f32) -> f32 {
 @fragment
 fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     let c = load_uv(color, uv);
-    let d = darkening(c.rgb, load_uv(edges, uv), load_uv(edge_ctrl, uv).r);
+    // Bilinear: the watercolor filters may run at a lower resolution (draft tier).
+    let d = darkening(c.rgb, sample_bilinear(edges, uv), load_uv(edge_ctrl, uv).r);
     // C^(1 + E_d). Negative colours (possible in float targets) darken as 0; values above 1
     // (unclamped highlights) are left alone, where the power law would brighten them.
     let darkened = pow(clamp(c.rgb, vec3<f32>(1e-8), vec3<f32>(1.0)), vec3<f32>(1.0 + d));

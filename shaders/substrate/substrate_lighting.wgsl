@@ -4,6 +4,7 @@ struct Params {
     shading: f32,
     light_direction: f32,
     light_tilt: f32,
+    opaque: u32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -31,5 +32,5 @@ fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     let n = paper_normal(s);
     // Eq. 5.6; faces turned away from the light get no negative light (MNPR hazard 9).
     let lit = 1.0 - clamp(params.shading, 0.0, 1.0) * (1.0 - max(dot(light_vector(), n), 0.0));
-    return vec4<f32>(c.rgb * lit, c.a);
+    return vec4<f32>(c.rgb * lit, select(c.a, 1.0, params.opaque != 0u));
 }

@@ -119,24 +119,30 @@ fn cylinder(radius: f32, height: f32, segments: u32) -> Geometry {
 
 fn still_life_shapes() -> Vec<Shape> {
     let mut shapes = Vec::new();
+    // Table: granulation grows from its back edge to its front edge.
     let (p, n, t, i) = cuboid(Vec3::new(7.0, 0.2, 5.5));
+    let pigment = p
+        .iter()
+        .map(|q| [0.0, (0.5 + q[2] / 5.5).clamp(0.0, 1.0), 0.0, 0.0])
+        .collect();
     shapes.push(Shape {
         name: "table",
         positions: p,
         normals: n,
         uvs: t.iter().map(|u| [u[0] * 3.0, u[1] * 2.4]).collect(),
         indices: i,
-        controls: [None, None, None, None],
+        controls: [Some(pigment), None, None, None],
         material: 0,
         translation: Vec3::new(0.0, -0.1, 0.0),
         rotation: Quat::IDENTITY,
         proxy: None,
     });
-    // Sphere: edge intensity grows towards the top, pigment density varies in bands.
+    // Sphere: edge intensity grows towards the top, pigment density varies in bands, its
+    // outline overlaps what lies behind it.
     let (p, n, t, i) = uv_sphere(1.0, 24, 48);
     let edge = p
         .iter()
-        .map(|q| [q[1].clamp(-1.0, 1.0), 0.5 * q[1], 0.0, 0.0])
+        .map(|q| [q[1].clamp(-1.0, 1.0), 0.5 * q[1], 0.8, 0.0])
         .collect();
     let pigment = p
         .iter()
@@ -154,8 +160,10 @@ fn still_life_shapes() -> Vec<Shape> {
         rotation: Quat::IDENTITY,
         proxy: None,
     });
-    // Box: substrate distortion on the left half, colour bleeding on its top face.
+    // Box: substrate distortion on the left half, colour bleeding on its top face, gaps
+    // along its edges.
     let (p, n, t, i) = cuboid(Vec3::splat(1.5));
+    let edge = p.iter().map(|_| [0.0, 0.0, -1.0, 0.0]).collect();
     let substrate = p
         .iter()
         .map(|q| [if q[0] < 0.0 { 0.8 } else { 0.0 }, 0.0, 0.0, 0.0])
@@ -170,7 +178,7 @@ fn still_life_shapes() -> Vec<Shape> {
         normals: n,
         uvs: t,
         indices: i,
-        controls: [None, Some(substrate), None, Some(abstraction)],
+        controls: [None, Some(substrate), Some(edge), Some(abstraction)],
         material: 2,
         translation: Vec3::new(1.4, 0.75, -0.6),
         rotation: Quat::from_rotation_y(0.6),
