@@ -57,7 +57,15 @@ fn generated_scene_imports_with_controls_and_camera() {
     );
     let table = scene.meshes.iter().find(|m| m.name == "table").unwrap();
     assert!(
-        table.vertices.iter().all(|v| v.control == [[0.0; 4]; 4]),
+        table.vertices.iter().any(|v| v.control[0][1] > 0.5),
+        "granulation painted on the table"
+    );
+    // The vase paints pigment and edge maps only: its substrate and abstraction maps are zero.
+    let vase = scene.meshes.iter().find(|m| m.name == "vase").unwrap();
+    assert!(
+        vase.vertices
+            .iter()
+            .all(|v| v.control[1] == [0.0; 4] && v.control[3] == [0.0; 4]),
         "absent controls are zero"
     );
 }

@@ -616,3 +616,259 @@ fn zero_controls_and_neutral_globals_leave_the_image_unchanged() {
         }
     }
 }
+
+fn watercolor_plan(tier: atelier::compile::Tier) -> atelier::compile::Plan {
+    let project = common::project();
+    let loaded = project.load_graph("graphs/watercolor.ron").unwrap();
+    let request = atelier::compile::Request {
+        width: 256,
+        height: 256,
+        tier,
+        ..Default::default()
+    };
+    atelier::compile::compile(&loaded.graph, &project.registry, &request).unwrap()
+}
+
+#[test]
+fn the_graph_runs_mnprs_watercolor_passes_in_order() {
+    let plan = watercolor_plan(atelier::compile::Tier::Final);
+    let kinds: Vec<String> = plan
+        .passes
+        .iter()
+        .filter(|p| p.kind != "scene" && p.kind != "substrate")
+        .map(|p| format!("{}/{}", p.kind, p.pass))
+        .collect();
+    // Thesis figure 6.25 / MNPR pipelines §3.W: adjust-load, edge detection, W1-W8, AA,
+    // substrate lighting (pigment density and edge detection are independent; the compiler's
+    // order puts density first).
+    assert_eq!(
+        kinds,
+        [
+            "npr_prep/main",
+            "pigment_density/main",
+            "edge_detect/main",
+            "watercolor_filters/horizontal",
+            "watercolor_filters/vertical",
+            "bleeding_blend/main",
+            "edge_darkening/main",
+            "gaps_overlaps/main",
+            "pigment_application/main",
+            "substrate_distortion/main",
+            "fxaa/main",
+            "substrate_lighting/main",
+        ]
+    );
+    assert!(plan.culled.is_empty() && plan.elided.is_empty());
+}
+
+#[test]
+fn tiers_scale_and_refine_the_watercolor_filters() {
+    let size_of = |plan: &atelier::compile::Plan, name: &str| {
+        let r = plan
+            .resources
+            .iter()
+            .find(|r| r.name == name)
+            .unwrap_or_else(|| panic!("no resource {name}"));
+        (r.width, r.height, r.format)
+    };
+    use atelier::compile::Tier;
+    use atelier::registry::TargetFormat;
+    let draft = watercolor_plan(Tier::Draft);
+    assert_eq!(
+        size_of(&draft, "filters.bleeding"),
+        (128, 128, TargetFormat::Rgba16Float)
+    );
+    let reference = watercolor_plan(Tier::Reference);
+    assert_eq!(
+        size_of(&reference, "filters.bleeding_h#internal"),
+        (256, 256, TargetFormat::Rgba32Float)
+    );
+    let filters = reference
+        .passes
+        .iter()
+        .find(|p| p.node == "filters")
+        .expect("filters pass");
+    // full_2d is the last member of the uniform: u32 1 at the reference tier.
+    let full_2d = &filters.uniform[16..20];
+    assert_eq!(full_2d, 1u32.to_le_bytes());
+}
+
+#[test]
+fn the_paper_colour_global_reaches_every_pass_that_fades_to_it() {
+    let project = common::project();
+    let loaded = project.load_graph("graphs/watercolor.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let paper = [0.8f32, 0.6, 0.3];
+    let paper_value =
+        atelier::graph::ParamValue::Vector(paper.iter().map(|v| f64::from(*v)).collect());
+    let mut request = RenderRequest {
+        width: 128,
+        height: 128,
+        ..Default::default()
+    };
+    request
+        .exposed
+        .insert("substrate_color".into(), paper_value.clone());
+    let tinted = renderer.render(&project, &loaded, &request).unwrap();
+    request.exposed.clear();
+    request.exposed.insert(
+        "substrate_shading".into(),
+        atelier::graph::ParamValue::Number(0.0),
+    );
+    let white = renderer.render(&project, &loaded, &request).unwrap();
+    // Top-left corner: background paper. With shading 0 it is the paper colour itself (white
+    // by default); tinted, it is the new colour under the same substrate lighting.
+    let w = white.image.pixel(2, 2);
+    assert!(w.iter().take(3).all(|v| (v - 1.0).abs() < 2e-3), "{w:?}");
+    let t = tinted.image.pixel(2, 2);
+    let lit = t[0] / paper[0];
+    assert!((0.6..=1.0).contains(&lit), "paper lit by {lit}");
+    for c in 0..3 {
+        close(
+            t[c],
+            f64::from(paper[c] * lit),
+            &format!("paper colour channel {c}"),
+        );
+    }
+    // The exposed parameter also reached the pigment passes: every node's uniform holds it.
+    let plan = renderer
+        .compile(
+            &project,
+            &loaded,
+            &RenderRequest {
+                exposed: [("substrate_color".to_string(), paper_value)].into(),
+                ..request.clone()
+            },
+        )
+        .unwrap();
+    let bytes: Vec<u8> = paper.iter().flat_map(|v| v.to_le_bytes()).collect();
+    for node in ["prep", "density", "darken", "gaps", "application"] {
+        let pass = plan.passes.iter().find(|p| p.node == node).unwrap();
+        assert!(
+            pass.uniform.windows(12).any(|w| w == bytes.as_slice()),
+            "`{node}` did not get the paper colour"
+        );
+    }
+}
+
+#[test]
+fn npr_preparation_adds_highlights_fades_into_the_atmosphere_and_normalizes_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = |x: u32, y: u32| {
+        let mask = if (x + y).is_multiple_of(7) { 0.0 } else { 1.0 };
+        [0.1 * (x % 3) as f32, 0.05, 0.0, mask]
+    };
+    let depth = |x: u32, y: u32| {
+        let d = 2.0 + 3.0 * x as f32 + 1.5 * y as f32;
+        [d, d, d, 1.0]
+    };
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "s", W, H, spec);
+    exr(dir.path(), "d", W, H, depth);
+    let nodes = r#""k": (kind: "npr_prep", params: {"depth_range": [10.0, 60.0], "saturation": 0.7, "contrast": 1.3, "brightness": 1.1, "substrate_color": [0.9, 0.8, 0.7], "atmosphere_tint": [0.6, 0.7, 0.9], "atmosphere_range": [20.0, 80.0]})"#;
+    let links = r#"("c.color", "k.color"), ("s.color", "k.specular"), ("d_data.depth", "k.depth")"#;
+    let color = render(
+        dir.path(),
+        &["c", "s", "d"],
+        nodes,
+        links,
+        "k.color",
+        (W, H),
+    );
+    let normalized = render(
+        dir.path(),
+        &["c", "s", "d"],
+        nodes,
+        links,
+        "k.depth",
+        (W, H),
+    );
+    let mix = |a: f64, b: f64, t: f64| a + (b - a) * t;
+    for y in 0..H {
+        for x in 0..W {
+            let c = input(&colour_ramp, x, y);
+            let s = input(&spec, x, y);
+            let dist = input(&depth, x, y)[0];
+            let mask = s[3];
+            let mut rgb = [c[0] + s[0] * mask, c[1] + s[1] * mask, c[2] + s[2] * mask];
+            let grey = luma(rgb);
+            for v in rgb.iter_mut() {
+                *v = mix(grey, *v, 0.7);
+                *v = mix(0.5, *v, 1.3 * 0.5 + 0.5);
+                *v = (*v + 1.1 - 1.0).clamp(0.0, 1.0);
+            }
+            let fog = ((dist - 20.0) / 60.0).clamp(0.0, 1.0);
+            let tint = [0.6, 0.7, 0.9];
+            let paper = [0.9, 0.8, 0.7];
+            let p = color.pixel(x, y);
+            for i in 0..3 {
+                let expected = mix(paper[i], mix(rgb[i], tint[i], fog), mask);
+                close(
+                    p[i],
+                    expected,
+                    &format!("prep colour at ({x}, {y}) channel {i}"),
+                );
+            }
+            close(p[3], mask, "prep alpha is the surface mask");
+            let d = if mask > 0.0 {
+                (dist - 10.0) / 50.0
+            } else {
+                1.0
+            };
+            close(
+                normalized.pixel(x, y)[0],
+                d,
+                &format!("normalized depth at ({x}, {y})"),
+            );
+        }
+    }
+}
+
+#[test]
+fn edge_detection_is_the_rgbd_sobel_magnitude() {
+    let dir = tempfile::tempdir().unwrap();
+    let depth = |x: u32, y: u32| {
+        let d = if x > 12 { 0.3 } else { 0.25 } + 0.001 * y as f32;
+        [d, d, d, 1.0]
+    };
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "d", W, H, depth);
+    let img = render(
+        dir.path(),
+        &["c", "d"],
+        r#""k": (kind: "edge_detect", params: {"depth_weight": 4.0})"#,
+        r#"("c.color", "k.color"), ("d_data.depth", "k.depth")"#,
+        "k.edges",
+        (W, H),
+    );
+    let f = |x: i64, y: i64| -> [f64; 4] {
+        let (x, y) = (
+            x.clamp(0, i64::from(W) - 1) as u32,
+            y.clamp(0, i64::from(H) - 1) as u32,
+        );
+        let c = input(&colour_ramp, x, y);
+        [c[0], c[1], c[2], input(&depth, x, y)[0]]
+    };
+    for y in 0..i64::from(H) {
+        for x in 0..i64::from(W) {
+            let mut sum = 0.0;
+            for i in 0..4 {
+                let w = if i == 3 { 4.0 } else { 1.0 };
+                let gh = f(x - 1, y - 1)[i] + 2.0 * f(x, y - 1)[i] + f(x + 1, y - 1)[i]
+                    - f(x - 1, y + 1)[i]
+                    - 2.0 * f(x, y + 1)[i]
+                    - f(x + 1, y + 1)[i];
+                let gv = f(x - 1, y - 1)[i] - f(x + 1, y - 1)[i] + 2.0 * f(x - 1, y)[i]
+                    - 2.0 * f(x + 1, y)[i]
+                    + f(x - 1, y + 1)[i]
+                    - f(x + 1, y + 1)[i];
+                sum += (w * gh).powi(2) + (w * gv).powi(2);
+            }
+            close(
+                img.pixel(x as u32, y as u32)[0],
+                sum.sqrt().min(1.0),
+                &format!("Sobel at ({x}, {y})"),
+            );
+        }
+    }
+}
