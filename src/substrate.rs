@@ -23,10 +23,12 @@ pub enum Paper {
     ColdPress,
     /// Hot-press (smooth): shallow, fine grain.
     Smooth,
+    /// Plain-weave canvas for oil paint: threads over and under each other.
+    Canvas,
 }
 
 impl Paper {
-    pub const ALL: [Paper; 3] = [Paper::Rough, Paper::ColdPress, Paper::Smooth];
+    pub const ALL: [Paper; 4] = [Paper::Rough, Paper::ColdPress, Paper::Smooth, Paper::Canvas];
 
     /// File stem in `assets/substrates/`.
     pub fn name(self) -> &'static str {
@@ -34,6 +36,7 @@ impl Paper {
             Paper::Rough => "rough",
             Paper::ColdPress => "cold_press",
             Paper::Smooth => "smooth",
+            Paper::Canvas => "canvas",
         }
     }
 }
@@ -152,6 +155,23 @@ pub fn raw_height(paper: Paper, u: f64, v: f64, seed: u32) -> f64 {
             let fibres = fbm(u, v, (48, 384), 1, 0.5, seed ^ 0x45);
             0.7 * grain + 0.3 * fibres
         }
+        Paper::Canvas => {
+            // Plain weave of 128 threads each way (8 px per thread at 1024): each thread is a
+            // rounded profile across itself that rises over one crossing thread and dips
+            // under the next; warp and weft are in opposite phase. The thread count is even,
+            // so the weave wraps.
+            const THREADS: f64 = 128.0;
+            let (x, y) = (u * THREADS, v * THREADS);
+            let (column, row) = (x.floor(), y.floor());
+            let across_warp = (std::f64::consts::PI * (x - column)).sin();
+            let across_weft = (std::f64::consts::PI * (y - row)).sin();
+            let warp_level = 0.5 + 0.5 * (std::f64::consts::PI * (y + column)).cos();
+            let weft_level = 0.5 - 0.5 * (std::f64::consts::PI * (x + row)).cos();
+            let warp = across_warp.sqrt() * (0.55 + 0.45 * warp_level);
+            let weft = across_weft.sqrt() * (0.55 + 0.45 * weft_level);
+            let slub = fbm(u, v, (64, 64), 2, 0.5, seed ^ 0x5d);
+            warp.max(weft) + 0.08 * slub
+        }
     }
 }
 
@@ -175,6 +195,7 @@ pub fn generate(paper: Paper, size: u32, seed: u32) -> HeightMap {
         Paper::Rough => (0.5, 1.0),
         Paper::ColdPress => (0.5, 0.8),
         Paper::Smooth => (0.5, 0.4),
+        Paper::Canvas => (0.5, 0.9),
     };
     let scale = if hi > lo { span / (hi - lo) } else { 0.0 };
     let mid = 0.5 * (lo + hi);

@@ -16,8 +16,13 @@ fn rgbd(p: vec2<i32>, scale: vec2<f32>, depth_scale: vec2<f32>) -> vec4<f32> {
     return vec4<f32>(c.rgb, d);
 }
 
+struct Outputs {
+    @location(0) edges: f32,
+    @location(1) edge_data: vec4<f32>,
+};
+
 @fragment
-fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) f32 {
+fn fs_main(@builtin(position) pos: vec4<f32>) -> Outputs {
     let target_size = frame.target_size;
     let cs = vec2<f32>(textureDimensions(color)) / target_size;
     let ds = vec2<f32>(textureDimensions(depth)) / target_size;
@@ -40,5 +45,6 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) f32 {
     let bound = vec4<f32>(1e4);
     gh = clamp(gh, -bound, bound);
     gv = clamp(gv, -bound, bound);
-    return min(sqrt(dot(gh, gh) + dot(gv, gv)), 1.0);
+    let e = min(sqrt(dot(gh, gh) + dot(gv, gv)), 1.0);
+    return Outputs(e, vec4<f32>(e, e, e, 0.0));
 }

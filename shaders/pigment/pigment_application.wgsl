@@ -5,6 +5,7 @@ struct Params {
     pigment_density: f32,
     dry_brush_threshold: f32,
     substrate_color: vec4<f32>,
+    granulation: u32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -28,7 +29,11 @@ fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     let depth = h + application;
     if (depth < 0.0) {
         let t = clamp(abs(depth) * params.dry_brush_threshold, 0.0, 1.0);
-        return vec4<f32>(mix(c.rgb, params.substrate_color.rgb, t), c.a);
+        // Where the paper shows, there is no paint (the oil pipeline's paint mask in alpha).
+        return vec4<f32>(mix(c.rgb, params.substrate_color.rgb, t), c.a * (1.0 - t));
+    }
+    if (params.granulation == 0u) {
+        return c;
     }
     // Granulation (eqs. 5.4, 5.5, 5.3 case 2): more density in bright colours and valleys.
     var d = abs(application) + D_MIN;

@@ -2,6 +2,7 @@
 
 struct Params {
     substrate_color: vec4<f32>,
+    dilution: f32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -19,6 +20,7 @@ fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     // below -1 are bare paper (the fade factor is 0), so the exponent never goes negative.
     let d = max(density + 1.0, 0.0);
     let concentrated = pow(max(abs(c.rgb), vec3<f32>(TINY)), vec3<f32>(d));
-    let rgb = mix(params.substrate_color.rgb, concentrated, min(d, 1.0));
+    let fade = clamp(1.0 + params.dilution * density, 0.0, 1.0);
+    let rgb = mix(params.substrate_color.rgb, concentrated, fade);
     return vec4<f32>(rgb, c.a);
 }

@@ -3,6 +3,7 @@
 
 struct Params {
     distortion: f32,
+    at_edges: u32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -10,6 +11,7 @@ struct Params {
 @group(0) @binding(2) var depth: texture_2d<f32>;
 @group(0) @binding(3) var substrate: texture_2d<f32>;
 @group(0) @binding(4) var substrate_ctrl: texture_2d<f32>;
+@group(0) @binding(5) var edges: texture_2d<f32>;
 
 // A destination nearer by more than this (normalized depth) is in front.
 const DEPTH_TOLERANCE: f32 = 0.01;
@@ -25,6 +27,10 @@ fn shift(normal: vec2<f32>, control: f32) -> vec2<f32> {
 fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     let normal = clamp(load_uv(substrate, uv).rg * 2.0 - 1.0, vec2<f32>(-4.0), vec2<f32>(4.0));
     var offset = shift(normal, load_uv(substrate_ctrl, uv).r);
+    if (params.at_edges != 0u) {
+        let e = clamp(load_uv(edges, uv).r, 0.0, 1.0);
+        return mix(load_uv(color, uv), load_mirrored(color, uv + offset), e);
+    }
     let here = load_uv(depth, uv).r;
     let dest = uv + offset;
     if (here - load_uv(depth, dest).r > DEPTH_TOLERANCE) {

@@ -38,7 +38,12 @@ pub struct FrameArgs {
 pub enum Command {
     /// Render a graph to an image (PNG: 8-bit sRGB, EXR: 32-bit float, by extension).
     Render {
-        graph: PathBuf,
+        /// The graph; may be left out with --preset (the preset names its graph).
+        graph: Option<PathBuf>,
+        /// Style preset: a name from assets/presets/ or a preset file; sets the graph's exposed
+        /// parameters (and the graph, when GRAPH is left out).
+        #[arg(long)]
+        preset: Option<String>,
         /// glTF scene to render instead of the graph's own.
         #[arg(long)]
         scene: Option<PathBuf>,
@@ -464,6 +469,7 @@ fn load(project: &Project, path: &Path) -> Result<LoadedGraph, String> {
 fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
     let Command::Render {
         graph,
+        preset,
         scene,
         frame,
         target,
@@ -474,8 +480,21 @@ fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
     };
     let (size, quality) = (&frame.size, &frame.quality);
     crate::image_io::check_output_path(output).map_err(|e| e.to_string())?;
-    let project = open_project(cli_project, graph)?;
-    let loaded = load(&project, graph)?;
+    // The project: above the graph, else above the current folder (a preset alone).
+    let anchor = graph.clone().unwrap_or_else(|| PathBuf::from("."));
+    let project = open_project(cli_project, &anchor)?;
+    let preset = match preset {
+        Some(name) => Some(crate::preset::find(&project.root, name)?),
+        None => None,
+    };
+    let graph_path = match (graph, &preset) {
+        (Some(g), _) => g.clone(),
+        (None, Some((file, p))) => p
+            .graph_path(file)
+            .ok_or_else(|| format!("{}: the preset names no graph; give GRAPH", file.display()))?,
+        (None, None) => return Err("give a GRAPH to render, or --preset NAME".to_string()),
+    };
+    let loaded = load(&project, &graph_path)?;
     if let Some(s) = scene {
         if !s.is_file() {
             return Err(format!("{}: scene file does not exist", s.display()));
@@ -487,6 +506,10 @@ fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
         tier: *quality,
         target: target.clone(),
         scene: scene.clone(),
+        exposed: preset
+            .as_ref()
+            .map(|(_, p)| p.values.clone())
+            .unwrap_or_default(),
         ..Default::default()
     };
     let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;

@@ -1,6 +1,8 @@
 #![allow(dead_code)]
 //! Shared helpers for the integration tests.
 
+pub mod synthetic;
+
 use atelier::graph::{self, Graph};
 use atelier::project::Project;
 use std::path::{Path, PathBuf};

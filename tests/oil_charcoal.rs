@@ -1,0 +1,221 @@
+//! Oil paint and charcoal nodes on the GPU: the structure tensor and flow field against an f64
+//! CPU reference on rotated stripes, flat areas, edge-preserving flow smoothing, charcoal's
+//! monochrome and monotonic tone, and one scene through the three style graphs.
+
+mod common;
+
+use atelier::render::{RenderRequest, Renderer};
+use common::synthetic::{close, exr, input, render};
+
+const N: u32 = 32;
+
+/// Stripes at `angle` (radians) with a period of 8 px, as a grey colour.
+fn stripes(angle: f64) -> impl Fn(u32, u32) -> [f32; 4] {
+    move |x, y| {
+        let s = f64::from(x) * angle.cos() + f64::from(y) * angle.sin();
+        let v = (0.5 + 0.4 * (std::f64::consts::TAU * s / 8.0).sin()) as f32;
+        [v, v, v, 1.0]
+    }
+}
+
+/// f64 Scharr structure tensor (E, F, G) of a grey image at (x, y), borders clamped.
+fn cpu_tensor(f: &impl Fn(u32, u32) -> [f32; 4], x: i64, y: i64) -> [f64; 3] {
+    let at = |dx: i64, dy: i64| {
+        let px = (x + dx).clamp(0, i64::from(N) - 1) as u32;
+        let py = (y + dy).clamp(0, i64::from(N) - 1) as u32;
+        input(f, px, py)
+    };
+    let (outer, centre) = (46.84 / 256.0, 1.0 - 2.0 * 46.84 / 256.0);
+    let mut t = [0.0; 3];
+    for c in 0..3 {
+        let gx = 0.5
+            * (outer * (at(1, -1)[c] - at(-1, -1)[c])
+                + centre * (at(1, 0)[c] - at(-1, 0)[c])
+                + outer * (at(1, 1)[c] - at(-1, 1)[c]));
+        let gy = 0.5
+            * (outer * (at(-1, 1)[c] - at(-1, -1)[c])
+                + centre * (at(0, 1)[c] - at(0, -1)[c])
+                + outer * (at(1, 1)[c] - at(1, -1)[c]));
+        t[0] += gx * gx;
+        t[1] += gx * gy;
+        t[2] += gy * gy;
+    }
+    t
+}
+
+#[test]
+fn structure_tensor_and_flow_follow_rotated_stripes() {
+    for angle_deg in [0.0f64, 30.0, 75.0, 120.0] {
+        let angle = angle_deg.to_radians();
+        let dir = tempfile::tempdir().unwrap();
+        let img = stripes(angle);
+        exr(dir.path(), "c", N, N, &img);
+        let nodes = r#""tensor": (kind: "structure_tensor"), "flow": (kind: "flow_field")"#;
+        let links = r#"("c.color", "tensor.lab"), ("tensor.tensor", "flow.tensor")"#;
+        let tensor = render(dir.path(), &["c"], nodes, links, "tensor.tensor", (N, N));
+        let flow = render(dir.path(), &["c"], nodes, links, "flow.flow", (N, N));
+        let gradient = [angle.cos(), angle.sin()];
+        let mut aligned = 0;
+        for y in 1..i64::from(N) - 1 {
+            for x in 1..i64::from(N) - 1 {
+                let t = cpu_tensor(&img, x, y);
+                let p = tensor.pixel(x as u32, y as u32);
+                let scale = t[0] + t[2];
+                for c in 0..3 {
+                    // Tensor values are squares of small derivatives: compare relative to E + G.
+                    assert!(
+                        (f64::from(p[c]) - t[c]).abs() <= 1e-4 + 2e-3 * scale,
+                        "{angle_deg}°: tensor at ({x}, {y}) component {c}: GPU {} vs f64 {}",
+                        p[c],
+                        t[c]
+                    );
+                }
+                // The f64 eigen-decomposition of the reference tensor: minor eigenvector.
+                let (e, f, g) = (t[0], t[1], t[2]);
+                let l1 = 0.5 * (e + g + ((e - g).powi(2) + 4.0 * f * f).sqrt());
+                let (tx, ty) = if e >= g { (-f, l1 - g) } else { (l1 - e, -f) };
+                let len = (tx * tx + ty * ty).sqrt();
+                let fl = flow.pixel(x as u32, y as u32);
+                if len > 1e-6 && scale > 1e-4 {
+                    let dot = (f64::from(fl[0]) * tx + f64::from(fl[1]) * ty) / len;
+                    assert!(
+                        dot.abs() > 0.999,
+                        "{angle_deg}°: flow at ({x}, {y}) is {fl:?}, reference ({tx}, {ty})"
+                    );
+                    // The tangent runs along the stripes: across the gradient.
+                    let across = f64::from(fl[0]) * gradient[0] + f64::from(fl[1]) * gradient[1];
+                    if across.abs() < 0.1 {
+                        aligned += 1;
+                    }
+                }
+            }
+        }
+        // Stripe crests have a vanishing gradient; everywhere else the flow follows them.
+        assert!(
+            aligned > 30 * 30 / 2,
+            "{angle_deg}°: only {aligned} pixels follow the stripes"
+        );
+    }
+}
+
+#[test]
+fn a_flat_area_has_a_defined_flow_and_no_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    exr(dir.path(), "c", N, N, |_, _| [0.3, 0.3, 0.3, 1.0]);
+    let nodes = r#""tensor": (kind: "structure_tensor"), "smooth": (kind: "tensor_smoothing"), "flow": (kind: "flow_field"), "lic": (kind: "flow_smoothing")"#;
+    let links = r#"("c.color", "tensor.lab"), ("tensor.tensor", "smooth.tensor"), ("smooth.tensor", "flow.tensor"), ("flow.flow", "lic.flow"), ("c.color", "lic.color")"#;
+    let flow = render(dir.path(), &["c"], nodes, links, "flow.flow", (N, N));
+    let smoothed = render(dir.path(), &["c"], nodes, links, "lic.color", (N, N));
+    for y in 0..N {
+        for x in 0..N {
+            let f = flow.pixel(x, y);
+            assert_eq!(
+                [f[0], f[1], f[2]],
+                [0.0, 1.0, 0.0],
+                "isotropic flow at ({x}, {y})"
+            );
+            close(
+                smoothed.pixel(x, y)[0],
+                input(&|_, _| [0.3; 4], 0, 0)[0],
+                "flat colour",
+            );
+        }
+    }
+}
+
+#[test]
+fn flow_smoothing_preserves_a_step_edge_and_smooths_along_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // A vertical step with stripes of noise along it (constant along y, varying across x and
+    // from row to row), so that the flow runs along the edge.
+    let noise = |x: u32, y: u32| (((x * 7 + y * 13) % 5) as f32 - 2.0) * 0.02;
+    let img = move |x: u32, y: u32| {
+        let base = if x < N / 2 { 0.2 } else { 0.8 };
+        let v = base + noise(x, y);
+        [v, v, v, 1.0]
+    };
+    exr(dir.path(), "c", N, N, img);
+    let nodes = r#""tensor": (kind: "structure_tensor"), "smooth": (kind: "tensor_smoothing", params: {"sigma": 3.0}), "flow": (kind: "flow_field"), "lic": (kind: "flow_smoothing", params: {"sigma": 4.0})"#;
+    let links = r#"("c.color", "tensor.lab"), ("tensor.tensor", "smooth.tensor"), ("smooth.tensor", "flow.tensor"), ("flow.flow", "lic.flow"), ("c.color", "lic.color")"#;
+    let out = render(dir.path(), &["c"], nodes, links, "lic.color", (N, N));
+    let (mut before, mut after) = (0.0, 0.0);
+    for y in 4..N - 4 {
+        // The step stays a step: the columns beside it keep their side's level.
+        let left = out.pixel(N / 2 - 1, y)[0];
+        let right = out.pixel(N / 2, y)[0];
+        assert!(
+            left < 0.3 && right > 0.7,
+            "step blurred at row {y}: {left} | {right}"
+        );
+        for x in [4, 8, N - 8, N - 4] {
+            let base = if x < N / 2 { 0.2 } else { 0.8 };
+            before += f64::from(img(x, y)[0] - base).powi(2);
+            after += f64::from(out.pixel(x, y)[0] - base).powi(2);
+        }
+    }
+    assert!(
+        after < 0.5 * before,
+        "smoothing along the edge removed too little noise: {before} → {after}"
+    );
+}
+
+#[test]
+fn charcoal_tone_is_monochrome_and_monotonic() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = 64;
+    // A colourful ramp: red to green to blue, getting brighter.
+    let ramp = move |x: u32, _y: u32| {
+        let t = x as f32 / (w - 1) as f32;
+        [t, t * t, (1.0 - t) * 0.5 * t + 0.5 * t, 1.0]
+    };
+    exr(dir.path(), "c", w, 4, ramp);
+    let nodes = r#""mask": (kind: "constant", params: {"value": [0.0, 0.0, 0.0, 1.0]}), "flat": (kind: "constant", params: {"value": [0.5, 0.5, 0.5, 0.0]}), "lit": (kind: "constant", params: {"value": [0.6, 0.6, 0.6, 1.0]}), "prep": (kind: "npr_prep", params: {"saturation": 0.0}), "dry": (kind: "dry_media"), "density": (kind: "pigment_density", params: {"dilution": 0.2}), "lighting": (kind: "substrate_lighting")"#;
+    let links = r#"("c.color", "prep.color"), ("mask.color", "prep.specular"), ("mask.depth", "prep.depth"), ("prep.color", "dry.color"), ("lit.color", "dry.diffuse"), ("flat.substrate", "dry.substrate"), ("dry.color", "density.color"), ("density.color", "lighting.color"), ("flat.substrate", "lighting.substrate")"#;
+    let out = render(dir.path(), &["c"], nodes, links, "lighting.color", (w, 4));
+    let mut last = -1.0f32;
+    for x in 0..w {
+        let p = out.pixel(x, 1);
+        let spread = p[0].max(p[1]).max(p[2]) - p[0].min(p[1]).min(p[2]);
+        assert!(spread < 0.01, "not monochrome at {x}: {p:?}");
+        assert!(
+            p[0] >= last - 1e-4,
+            "tone not monotonic at {x}: {} after {last}",
+            p[0]
+        );
+        last = p[0];
+    }
+}
+
+#[test]
+fn one_scene_renders_differently_in_the_three_styles() {
+    let project = common::project();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let request = RenderRequest {
+        width: 128,
+        height: 128,
+        ..Default::default()
+    };
+    let styles = ["watercolor", "oil", "charcoal"];
+    let images: Vec<Vec<u8>> = styles
+        .iter()
+        .map(|s| {
+            let g = project.load_graph(format!("graphs/{s}.ron")).unwrap();
+            let r = renderer.render(&project, &g, &request).unwrap();
+            assert_eq!(r.image.non_finite_count(), 0, "{s}");
+            atelier::compare::rgba_to_rgb(&atelier::image_io::to_rgba8(&r.image, r.socket_type))
+        })
+        .collect();
+    for i in 0..3 {
+        for j in i + 1..3 {
+            let c = atelier::compare::compare_rgb8(&images[i], &images[j], (128, 128), (128, 128))
+                .unwrap();
+            assert!(
+                c.mean_flip > 0.05,
+                "{} and {} look alike: mean FLIP {}",
+                styles[i],
+                styles[j],
+                c.mean_flip
+            );
+        }
+    }
+}
