@@ -389,3 +389,78 @@ pub fn tradeoff_markdown(
     }
     s
 }
+
+/// The font of plots: shipped with the project, so that CI machines need no system fonts
+/// (DejaVu Sans, Bitstream Vera licence: `assets/fonts/DejaVuSans-LICENSE.txt`).
+static PLOT_FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+/// The time-against-error plot of a trade-off (PNG bytes): one point per tier, frame median
+/// on x, mean FLIP against `reference` on y.
+pub fn tradeoff_plot(title: &str, results: &[TierResult]) -> Result<Vec<u8>, String> {
+    use plotters::prelude::*;
+    const W: u32 = 720;
+    const H: u32 = 440;
+    static FONT: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    FONT.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, PLOT_FONT)
+            .map_err(|_| "the plot font is not a readable TrueType font".to_string())
+    })
+    .clone()?;
+    let mut buf = vec![255u8; (W * H * 3) as usize];
+    {
+        let fail = |e: &dyn std::fmt::Display| format!("cannot draw the trade-off plot: {e}");
+        let root = BitMapBackend::with_buffer(&mut buf, (W, H)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(&e))?;
+        let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+        let max_t = results
+            .iter()
+            .map(|r| finite(r.frame.median_ms))
+            .fold(1e-3, f64::max);
+        let max_e = results
+            .iter()
+            .map(|r| finite(f64::from(r.mean_flip)))
+            .fold(1e-3, f64::max);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(16)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..max_t * 1.45, 0.0..max_e * 1.25)
+            .map_err(|e| fail(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("frame time, median (ms)")
+            .y_desc("mean FLIP vs reference")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| fail(&e))?;
+        let points: Vec<(f64, f64)> = results
+            .iter()
+            .map(|r| (finite(r.frame.median_ms), finite(f64::from(r.mean_flip))))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), BLUE.mix(0.4)))
+            .map_err(|e| fail(&e))?;
+        // Labels sit at different heights so that tiers with equal results stay readable.
+        for (i, (r, p)) in results.iter().zip(&points).enumerate() {
+            let dy = [-22, 6, 24, -22][i % 4];
+            let point = EmptyElement::at(*p)
+                + Circle::new((0, 0), 5, BLUE.filled())
+                + Text::new(
+                    format!("{} ({:.2}x, FLIP {:.4})", r.tier, r.speedup, r.mean_flip),
+                    (8, dy),
+                    ("sans-serif", 14),
+                );
+            chart
+                .draw_series(std::iter::once(point))
+                .map_err(|e| fail(&e))?;
+        }
+        root.present().map_err(|e| fail(&e))?;
+    }
+    let img = image::RgbImage::from_raw(W, H, buf)
+        .ok_or_else(|| "trade-off plot buffer has the wrong size".to_string())?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| format!("cannot encode the trade-off plot: {e}"))?;
+    Ok(png)
+}

@@ -176,7 +176,12 @@ impl Renderer {
             .outputs
             .first()
             .ok_or_else(|| RenderError::Input("the plan produces no output".to_string()))?;
-        let image = self.executor.read(&self.ctx, &plan, output.resource)?;
+        let mut image = self.executor.read(&self.ctx, &plan, output.resource)?;
+        // A target of a node that a tier runs at a lower resolution comes back at the size
+        // asked for (bilinear), like the graph's output.
+        if (image.width, image.height) != (request.width, request.height) {
+            image = image.resized(request.width, request.height);
+        }
         let socket_type = plan.resources[output.resource].socket_type;
         Ok(Rendered {
             image,

@@ -99,4 +99,19 @@ fn tradeoff_writes_ordered_tiers_and_reference_matches_itself() {
     assert_eq!(reference[7], "inf", "reference vs itself: infinite PSNR");
     let md = std::fs::read_to_string(dir.path().join("tradeoff.md")).unwrap();
     assert!(md.contains("| reference |"), "{md}");
+    // The plot: a PNG with ink on it (axes, labels, the four tiers), not a blank canvas.
+    let plot = image::open(dir.path().join("tradeoff.png"))
+        .expect("tradeoff.png is a readable image")
+        .into_rgb8();
+    assert_eq!(plot.dimensions(), (720, 440));
+    let dark = plot
+        .pixels()
+        .filter(|p| p.0.iter().all(|c| *c < 100))
+        .count();
+    let blue = plot
+        .pixels()
+        .filter(|p| p.0[2] > 200 && p.0[0] < 60 && p.0[1] < 60)
+        .count();
+    assert!(dark > 2000, "axes and labels drawn ({dark} dark pixels)");
+    assert!(blue > 4 * 50, "the tier points drawn ({blue} blue pixels)");
 }

@@ -495,3 +495,58 @@ fn the_key_light_casts_shadows() {
     }
     assert!(darker > 60, "only {darker} pixels in shadow");
 }
+
+#[test]
+fn specular_maps_weight_the_highlight() {
+    let dir = tempfile::tempdir().unwrap();
+    let blinn = json!({"specular_model": "blinn", "specular_roll_off": 0.3, "specular_diffusion": 1.0, "specular_transparency": 0.0, "specular_map": 0});
+    let with_map = |grey: u8| {
+        move |d: &mut Value| {
+            d["images"] = json!([{"uri": png_uri([grey, grey, grey, 255])}]);
+            d["textures"] = json!([{"source": 0}]);
+        }
+    };
+    let highlight = |spec: &[f32]| {
+        (0..(SIZE * SIZE) as usize)
+            .map(|p| spec[p * 4] + spec[p * 4 + 1] + spec[p * 4 + 2])
+            .sum::<f32>()
+    };
+    let (_, _, white) = render_edited(dir.path(), &blinn, with_map(255));
+    let (_, _, half) = render_edited(dir.path(), &blinn, with_map(128));
+    let (_, _, black) = render_edited(dir.path(), &blinn, with_map(0));
+    let no_map = json!({"specular_model": "blinn", "specular_roll_off": 0.3, "specular_diffusion": 1.0, "specular_transparency": 0.0});
+    let (_, _, plain) = render_edited(dir.path(), &no_map, |_| {});
+    let (w, h, b, p) = (
+        highlight(&white),
+        highlight(&half),
+        highlight(&black),
+        highlight(&plain),
+    );
+    assert!(p > 1.0, "the study has a highlight ({p})");
+    assert!(
+        (w - p).abs() <= 0.01 * p,
+        "a white map keeps the highlight: {w} vs {p}"
+    );
+    // The map is data (not sRGB): 128/255 halves the highlight.
+    assert!((h / p - 128.0 / 255.0).abs() < 0.02, "grey map: {h} vs {p}");
+    assert!(b < 1e-3 * p, "a black map removes the highlight: {b}");
+}
+
+#[test]
+fn a_specular_map_naming_a_missing_texture_is_a_warning() {
+    let text = atelier::scene::generate::sphere_study_gltf(
+        &json!({"specular_model": "blinn", "specular_map": 7}),
+        [0.6, 0.3, 0.15, 1.0],
+    );
+    let scene =
+        atelier::scene::load_from_bytes(text.as_bytes(), std::path::Path::new("."), "study.gltf")
+            .expect("a bad map index does not fail the scene");
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("`specular_map` names texture 7")),
+        "{:?}",
+        scene.warnings
+    );
+}

@@ -63,6 +63,20 @@ fn bleed_1d(colors: texture_2d<f32>, controls: texture_2d<f32>, channel: i32, uv
     let r = bleed_radius();
     let sigma = 2.0 * f32(r);
     let s = bleed_source(colors, controls, channel, uv);
+    // Most pixels have no bleeding control within reach: then every tap takes the pixel's own
+    // colour and the blur is the identity. Scanning the controls alone first saves the colour
+    // and depth fetches there (the centre tap is always the pixel itself and is skipped).
+    var in_scope = false;
+    for (var a = -r; a <= r; a = a + 1) {
+        let p = clamp(uv + f32(a) * dir, vec2<f32>(0.0), vec2<f32>(1.0));
+        if (a != 0 && max(load_uv(controls, p)[channel], s.a) >= abs(f32(a)) / f32(r)) {
+            in_scope = true;
+            break;
+        }
+    }
+    if (!in_scope) {
+        return s;
+    }
     let sd = load_uv(depth, uv).r;
     var sum = vec4<f32>(0.0);
     var total = 0.0;
@@ -83,6 +97,21 @@ fn bleed_2d(uv: vec2<f32>) -> vec4<f32> {
     let r = bleed_radius();
     let sigma = 2.0 * f32(r);
     let s = bleed_source(color, abstraction_ctrl, 2, uv);
+    // As in the separable version: without a control in reach the blur is the identity.
+    var in_scope = false;
+    for (var b = -r; b <= r && !in_scope; b = b + 1) {
+        for (var a = -r; a <= r; a = a + 1) {
+            let p = clamp(uv + vec2<f32>(f32(a), f32(b)) * frame.texel, vec2<f32>(0.0), vec2<f32>(1.0));
+            let reach = f32(max(abs(a), abs(b))) / f32(r);
+            if ((a != 0 || b != 0) && max(load_uv(abstraction_ctrl, p).b, s.a) >= reach) {
+                in_scope = true;
+                break;
+            }
+        }
+    }
+    if (!in_scope) {
+        return s;
+    }
     let sd = load_uv(depth, uv).r;
     var sum = vec4<f32>(0.0);
     var total = 0.0;

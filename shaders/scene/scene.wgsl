@@ -117,6 +117,8 @@ fn key_light_visibility(view_position: vec3<f32>) -> f32 {
 @group(1) @binding(1) var base_color_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_color_sampler: sampler;
 @group(1) @binding(3) var normal_texture: texture_2d<f32>;
+// Specular weight map (red channel; white when the material has none).
+@group(1) @binding(4) var specular_texture: texture_2d<f32>;
 
 // The base colour (factor × texture) and whether the fragment belongs to the surface.
 fn surface_albedo(uv: vec2<f32>) -> vec4<f32> {
@@ -206,6 +208,7 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     let duv2 = dpdy(in.uv);
     let albedo = surface_albedo(in.uv);
     let normal_sample = textureSample(normal_texture, base_color_sampler, in.uv).xyz;
+    let specular_weight = clamp(textureSample(specular_texture, base_color_sampler, in.uv).r, 0.0, 1.0);
     if (cut_out(albedo.a)) {
         discard;
     }
@@ -253,7 +256,7 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
         spec = diffuse_highlight(min(spec, MAX_HIGHLIGHT), object.dilute_terms.w) * select(0.0, 1.0, nl > 0.0);
         highlights = highlights + s.radiance * spec;
     }
-    highlights = min(highlights * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0)), vec3<f32>(MAX_HIGHLIGHT));
+    highlights = min(highlights * specular_weight * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0)), vec3<f32>(MAX_HIGHLIGHT));
 
     let diffuse_factor = object.light_terms.x;
     let shade = object.shade_color.rgb;

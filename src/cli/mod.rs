@@ -101,7 +101,8 @@ pub enum Command {
         /// Render every tier, time it and compare it with `reference` (FLIP, PSNR).
         #[arg(long)]
         tradeoff: bool,
-        /// With --tradeoff: write tradeoff.md and tradeoff.csv here.
+        /// With --tradeoff: write tradeoff.md, tradeoff.csv and tradeoff.png (time against
+        /// error) here.
         #[arg(short = 'o', long = "output")]
         output: Option<PathBuf>,
         /// Print JSON instead of Markdown.
@@ -287,8 +288,21 @@ fn bench_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, F
         if let Some(dir) = output {
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("{}: cannot create folder: {e}", dir.display()))?;
-            for (name, text) in [("tradeoff.md", &md), ("tradeoff.csv", &csv)] {
-                crate::graph::write_atomically(&dir.join(name), text.as_bytes())
+            let plot = crate::bench::tradeoff_plot(
+                &format!(
+                    "{} at {}x{}: time against error per tier",
+                    graph.display(),
+                    size.0,
+                    size.1
+                ),
+                &results,
+            )?;
+            for (name, bytes) in [
+                ("tradeoff.md", md.as_bytes()),
+                ("tradeoff.csv", csv.as_bytes()),
+                ("tradeoff.png", plot.as_slice()),
+            ] {
+                crate::graph::write_atomically(&dir.join(name), bytes)
                     .map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
             }
         }

@@ -12,6 +12,36 @@ pub struct TargetImage {
 }
 
 impl TargetImage {
+    /// Bilinear resample to `width` x `height` (texel centres aligned, edges clamped).
+    pub fn resized(&self, width: u32, height: u32) -> TargetImage {
+        let (sw, sh) = (self.width.max(1), self.height.max(1));
+        let mut data = Vec::with_capacity((width * height * 4) as usize);
+        for y in 0..height {
+            let fy = ((y as f32 + 0.5) * sh as f32 / height.max(1) as f32 - 0.5).max(0.0);
+            let (y0, ty) = (fy.floor() as u32, fy.fract());
+            let y1 = (y0 + 1).min(sh - 1);
+            let y0 = y0.min(sh - 1);
+            for x in 0..width {
+                let fx = ((x as f32 + 0.5) * sw as f32 / width.max(1) as f32 - 0.5).max(0.0);
+                let (x0, tx) = (fx.floor() as u32, fx.fract());
+                let x1 = (x0 + 1).min(sw - 1);
+                let x0 = x0.min(sw - 1);
+                let (a, b) = (self.pixel(x0, y0), self.pixel(x1, y0));
+                let (c, d) = (self.pixel(x0, y1), self.pixel(x1, y1));
+                for i in 0..4 {
+                    let top = a[i] + (b[i] - a[i]) * tx;
+                    let bottom = c[i] + (d[i] - c[i]) * tx;
+                    data.push(top + (bottom - top) * ty);
+                }
+            }
+        }
+        TargetImage {
+            width,
+            height,
+            data,
+        }
+    }
+
     pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
         let i = ((y * self.width + x) * 4) as usize;
         [

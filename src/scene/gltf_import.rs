@@ -346,11 +346,25 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
                 )),
             }
         }
+        let specular_texture = match painterly.specular_map {
+            Some(i) => match doc.textures().nth(i) {
+                Some(t) => Some(load_texture(t.source(), false)?),
+                None => {
+                    warnings.push(format!(
+                        "material `{name}`: extras key `specular_map` names texture {i}, but the file has {} texture(s); ignored",
+                        doc.textures().len()
+                    ));
+                    None
+                }
+            },
+            None => None,
+        };
         materials.push(Material {
             name,
             base_color: pbr.base_color_factor(),
             base_color_texture,
             normal_texture,
+            specular_texture,
             normal_scale: if normal_scale.is_finite() {
                 normal_scale
             } else {

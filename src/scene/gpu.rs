@@ -218,6 +218,16 @@ impl SceneGpu {
                     },
                     count: None,
                 },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -261,6 +271,10 @@ impl SceneGpu {
                 .normal_texture
                 .and_then(|t| textures.get(t))
                 .unwrap_or(&flat_normal);
+            let specular_view = material
+                .specular_texture
+                .and_then(|t| textures.get(t))
+                .unwrap_or(&white);
             let p = &material.painterly;
             let model = match p.specular_model {
                 super::material::SpecularModel::None => 0,
@@ -346,6 +360,10 @@ impl SceneGpu {
                     wgpu::BindGroupEntry {
                         binding: 3,
                         resource: wgpu::BindingResource::TextureView(normal_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::TextureView(specular_view),
                     },
                 ],
             });

@@ -48,6 +48,8 @@ pub struct Painterly {
     pub noise: [ChannelNoise; 12],
     /// Strength of the normal map's inclinations (MNPR's Bump_Depth, UI range [−5, 5]).
     pub bump_depth: f32,
+    /// glTF texture index of a specular weight map (its red channel scales the highlight).
+    pub specular_map: Option<usize>,
     /// Flip the normal map's U or V inclination.
     pub invert_u: bool,
     pub invert_v: bool,
@@ -96,6 +98,7 @@ impl Default for ChannelNoise {
 /// Keys accepted in a material's `extras`.
 pub const KEYS: &[&str] = &[
     "noise",
+    "specular_map",
     "bump_depth",
     "invert_u",
     "invert_v",
@@ -199,6 +202,7 @@ impl Painterly {
             specular_transparency: 1.0 - (0.25 + 0.75 * metallic) * (1.0 - roughness),
             noise: [ChannelNoise::default(); 12],
             bump_depth: 1.0,
+            specular_map: None,
             invert_u: false,
             invert_v: false,
         }
@@ -270,6 +274,10 @@ impl Painterly {
                     _ => warnings.push(bad("expected \"none\", \"blinn\" or \"ward\"")),
                 },
                 "noise" => warnings.extend(self.apply_noise(value, material)),
+                "specular_map" => match value.as_u64() {
+                    Some(i) => self.specular_map = Some(i as usize),
+                    None => warnings.push(bad("expected the index of a glTF texture")),
+                },
                 _ => warnings.push(format!(
                     "material `{material}`: unknown extras key `{key}` ignored (painterly keys: {})",
                     KEYS.join(", ")

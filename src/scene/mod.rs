@@ -58,6 +58,8 @@ pub struct Material {
     /// Tangent-space normal map (linear) and glTF's `normalTexture.scale`.
     pub normal_texture: Option<usize>,
     pub normal_scale: f32,
+    /// Specular weight map (linear; red channel), from `extras.specular_map`.
+    pub specular_texture: Option<usize>,
     /// Fragments with alpha below this are not part of the surface (glTF `MASK`; `BLEND` is
     /// taken as a mask at MNPR's surface-mask cut-off, 0.5); `None`: opaque.
     pub alpha_cutoff: Option<f32>,
@@ -72,6 +74,7 @@ impl Default for Material {
             base_color_texture: None,
             normal_texture: None,
             normal_scale: 1.0,
+            specular_texture: None,
             alpha_cutoff: None,
             painterly: material::Painterly::from_pbr(1.0, 0.0),
         }
