@@ -256,3 +256,23 @@ fn bad_arguments_are_refused_with_reasons() {
     );
     assert!(!Path::new("/tmp/atelier-out.bmp").exists());
 }
+
+#[test]
+fn check_plan_shows_the_scene_shader_variant() {
+    let o = atelier(
+        &["check", "graphs/watercolor.ron", "--plan"],
+        &common::root(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("scene variant: specular+ward+noise+proxy"),
+        "{out}"
+    );
+    let o = atelier(
+        &["check", "graphs/watercolor.ron", "--json"],
+        &common::root(),
+    );
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["scene_variant"], "specular+ward+noise+proxy");
+}

@@ -205,3 +205,64 @@ fn scene_pass_fills_depth_normals_and_control_maps() {
     assert!(max > 0.7, "max edge intensity {max}");
     assert!(min < -0.3, "min edge intensity {min}");
 }
+
+#[test]
+fn scenes_compile_only_the_material_features_they_use() {
+    use atelier::scene::variant::{SceneFeatures, module};
+    let still_life = load_from_bytes(
+        generate::still_life_gltf().as_bytes(),
+        Path::new("."),
+        "still_life.gltf",
+    )
+    .unwrap();
+    assert_eq!(
+        SceneFeatures::of(&still_life).key(),
+        "specular+ward+noise+proxy"
+    );
+    // A plain glTF (rough, no maps, no extras): nothing beyond Lambert and the painterly wraps.
+    let plain_text = generate::sphere_study_gltf(&serde_json::json!({}), [0.5, 0.5, 0.5, 1.0]);
+    let plain = load_from_bytes(plain_text.as_bytes(), Path::new("."), "plain.gltf").unwrap();
+    let features = SceneFeatures::of(&plain);
+    assert_eq!(features.key(), "plain");
+
+    let project = common::project();
+    let shader = project
+        .registry
+        .get("scene")
+        .and_then(|k| k.shader.clone())
+        .unwrap();
+    let names = |m: &naga::Module| -> Vec<String> {
+        m.functions
+            .iter()
+            .filter_map(|(_, f)| f.name.clone())
+            .chain(m.entry_points.iter().map(|e| e.name.clone()))
+            .collect()
+    };
+    let full = names(&shader.composed.module);
+    let lean = module(
+        &shader.shaders_root,
+        &shader.file,
+        shader.composed.source_hash,
+        features,
+    )
+    .unwrap();
+    let lean = names(&lean);
+    for gone in ["fs_proxy"] {
+        assert!(full.iter().any(|n| n == gone), "the full shader has {gone}");
+        assert!(
+            !lean.iter().any(|n| n == gone),
+            "the plain variant still has {gone}"
+        );
+    }
+    // The Ward and noise code is not called (naga_oil keeps only what is used).
+    for gone in ["ward", "simplex3"] {
+        assert!(
+            full.iter().any(|n| n.contains(gone)),
+            "the full shader uses {gone}: {full:?}"
+        );
+        assert!(
+            !lean.iter().any(|n| n.contains(gone)),
+            "the plain variant still has {gone}: {lean:?}"
+        );
+    }
+}

@@ -130,7 +130,11 @@ fn surface_albedo(uv: vec2<f32>) -> vec4<f32> {
 }
 
 fn cut_out(alpha: f32) -> bool {
+#ifdef ALPHA
     return object.alpha.x >= 0.0 && alpha < object.alpha.x;
+#else
+    return false;
+#endif
 }
 
 struct VertexIn {
@@ -207,8 +211,16 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     let duv1 = dpdx(in.uv);
     let duv2 = dpdy(in.uv);
     let albedo = surface_albedo(in.uv);
+    // Scene variants: code of material features no object of the scene uses is left out
+    // (naga_oil shader defs; the key shows in `atelier check --plan`).
+#ifdef NORMAL_MAP
     let normal_sample = textureSample(normal_texture, base_color_sampler, in.uv).xyz;
+#endif
+#ifdef SPECULAR_MAP
     let specular_weight = clamp(textureSample(specular_texture, base_color_sampler, in.uv).r, 0.0, 1.0);
+#else
+    let specular_weight = 1.0;
+#endif
     if (cut_out(albedo.a)) {
         discard;
     }
@@ -218,6 +230,7 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     let tangent = safe_normalize(t_raw - n * dot(n, t_raw), fallback);
     let b_raw = dp2 * duv1.x - dp1 * duv2.x;
     let bitangent = safe_normalize(b_raw - n * dot(n, b_raw) - tangent * dot(tangent, b_raw), cross(n, tangent));
+#ifdef NORMAL_MAP
     if (object.normal_map.x > 0.5) {
         // Tangent-space normal map with the bump depth scaling its inclinations.
         var tn = normal_sample * 2.0 - 1.0;
@@ -230,6 +243,7 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
         }
         n = safe_normalize(tangent * tn.x + bitangent * tn.y + n * tn.z, n);
     }
+#endif
     // L: ambient plus every light's saturated N.L; the highlights of every light.
     var light = frame.ambient.rgb;
     var highlights = vec3<f32>(0.0);
@@ -246,15 +260,20 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
             ndotl = nl;
         }
         light = light + s.radiance * max(nl, 0.0);
+#ifdef SPECULAR
         let h = safe_normalize(s.l + view_dir, n);
         var spec = 0.0;
         if (object.flags.z == 1u) {
             spec = blinn(n, h, object.dilute_terms.z);
-        } else if (object.flags.z == 2u) {
+        }
+#ifdef WARD
+        if (object.flags.z == 2u) {
             spec = ward(n, h, s.l, view_dir, tangent, bitangent, object.specular_terms.y, object.specular_terms.z);
         }
+#endif
         spec = diffuse_highlight(min(spec, MAX_HIGHLIGHT), object.dilute_terms.w) * select(0.0, 1.0, nl > 0.0);
         highlights = highlights + s.radiance * spec;
+#endif
     }
     highlights = min(highlights * specular_weight * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0)), vec3<f32>(MAX_HIGHLIGHT));
 
@@ -292,6 +311,9 @@ struct Control {
 
 // N of M_fx = N + M + P: noise per channel, in object space so it moves with the object.
 fn channel_noise(c: u32, object_position: vec3<f32>, uv: vec2<f32>) -> f32 {
+#ifndef NOISE
+    return 0.0;
+#else
     let n = object.noise[c];
     if (n.w < 0.5) {
         return 0.0;
@@ -304,15 +326,18 @@ fn channel_noise(c: u32, object_position: vec3<f32>, uv: vec2<f32>) -> f32 {
         p = vec3<f32>(uv * n.y, 0.0);
     }
     return simplex3(p) * n.x + n.z;
+#endif
 }
 
 fn controls(in: VertexOut) -> Control {
     var m = array<vec4<f32>, 4>(in.pigment, in.substrate, in.edge, in.abstraction);
+#ifdef NOISE
     for (var map = 0u; map < 4u; map = map + 1u) {
         for (var ch = 0u; ch < 3u; ch = ch + 1u) {
             m[map][ch] = m[map][ch] + channel_noise(map * 3u + ch, in.object_position, in.uv);
         }
     }
+#endif
     var out: Control;
     out.pigment = m[0];
     out.substrate = m[1];
@@ -329,6 +354,7 @@ fn fs_control(in: VertexOut) -> Control {
     return controls(in);
 }
 
+#ifdef PROXY
 // P of M_fx = N + M + P: a proxy's controls, faded where it turns away from the camera and
 // masked by its material's base colour texture (the cookie), added into the maps.
 @fragment
@@ -350,3 +376,4 @@ fn fs_proxy(in: VertexOut) -> Control {
     c.abstraction = c.abstraction * w;
     return c;
 }
+#endif

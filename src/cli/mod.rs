@@ -603,6 +603,7 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
         };
         match compile::compile(&loaded.graph, &project.registry, &request) {
             Ok(p) => {
+                let variant = scene_variant(&loaded, &p);
                 if *json {
                     let mut value = serde_json::to_value(&p).map_err(|e| e.to_string())?;
                     if let Some(obj) = value.as_object_mut() {
@@ -610,11 +611,17 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
                             "graph".to_string(),
                             serde_json::json!(path.display().to_string()),
                         );
+                        if let Some(v) = &variant {
+                            obj.insert("scene_variant".to_string(), serde_json::json!(v));
+                        }
                     }
                     println!("{value}");
                 } else if *plan {
                     println!("{}:", path.display());
                     print!("{}", p.describe());
+                    if let Some(v) = &variant {
+                        println!("scene variant: {v}");
+                    }
                 } else {
                     println!(
                         "ok: {} ({} pass(es), {} culled, {} bytes of targets)",
@@ -633,6 +640,23 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
     } else {
         Err(failures.join("\n"))
     }
+}
+
+/// The scene shader variant a plan's scene passes would run (read from the graph's scene file
+/// on the CPU): its feature key, or why the scene cannot be read. `None` without scene passes.
+fn scene_variant(graph: &LoadedGraph, plan: &compile::Plan) -> Option<String> {
+    if !plan
+        .passes
+        .iter()
+        .any(|p| matches!(p.op, compile::PassOp::Scene { .. }))
+    {
+        return None;
+    }
+    let path = graph.scene_path()?;
+    Some(match crate::scene::load(&path) {
+        Ok(scene) => crate::scene::variant::SceneFeatures::of(&scene).key(),
+        Err(e) => format!("unknown ({e})"),
+    })
 }
 
 /// Runs the CLI; the binary's `main` is only this call.

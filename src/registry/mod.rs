@@ -52,6 +52,8 @@ pub struct NodeKind {
 
 #[derive(Debug)]
 pub struct KindShader {
+    /// The project's `shaders/` folder (scene variants are composed from it).
+    pub shaders_root: PathBuf,
     pub file: PathBuf,
     pub composed: ComposedShader,
     pub reflection: Reflection,
@@ -475,9 +477,20 @@ pub fn load_kind(
                     desc.name
                 ))]);
             }
-            let composed = library
-                .compose_file(&path)
-                .map_err(|d| vec![RegistryError::Shader(d)])?;
+            // The scene shader is validated with every material feature on; scenes run the
+            // variant of the features they use (`scene::variant`).
+            let composed = if desc.builtin == Some(Builtin::Scene) {
+                let source = std::fs::read_to_string(&path)
+                    .map_err(|e| vec![derr(format!("shaders/{rel}: cannot read shader: {e}"))])?;
+                library.compose_variant(
+                    &source,
+                    &path,
+                    &crate::scene::variant::SceneFeatures::all().defs(),
+                )
+            } else {
+                library.compose_file(&path)
+            }
+            .map_err(|d| vec![RegistryError::Shader(d)])?;
             let reflection = if desc.builtin == Some(Builtin::Scene) {
                 Reflection {
                     uniform: None,
@@ -495,6 +508,7 @@ pub fn load_kind(
                 })?
             };
             Some(Arc::new(KindShader {
+                shaders_root: shaders_dir.to_path_buf(),
                 file: path,
                 composed,
                 reflection,

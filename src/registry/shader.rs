@@ -263,6 +263,17 @@ impl ShaderLibrary {
         source: &str,
         path: &Path,
     ) -> Result<ComposedShader, ShaderDiagnostic> {
+        self.compose_variant(source, path, &[])
+    }
+
+    /// Composes with naga_oil shader defs set (`#ifdef NAME` in the WGSL): a variant that
+    /// leaves out the code of features nobody uses. The hash covers the defs.
+    pub fn compose_variant(
+        &mut self,
+        source: &str,
+        path: &Path,
+        defs: &[&str],
+    ) -> Result<ComposedShader, ShaderDiagnostic> {
         let shown = relative(&self.root, path);
         // naga_oil only reports imports whose items are used, so an import of a module that
         // does not exist would pass silently: check every `#import` line.
@@ -299,6 +310,9 @@ impl ShaderLibrary {
         files.insert(path.to_path_buf());
         let mut hash = 0xcbf29ce484222325u64;
         hash_str(&mut hash, source);
+        for d in defs {
+            hash_str(&mut hash, d);
+        }
         for import in &imports {
             if let Some((file, src)) = self.modules.get(import) {
                 files.insert(file.clone());
@@ -310,6 +324,10 @@ impl ShaderLibrary {
             .make_naga_module(NagaModuleDescriptor {
                 source,
                 file_path: &shown,
+                shader_defs: defs
+                    .iter()
+                    .map(|d| (d.to_string(), naga_oil::compose::ShaderDefValue::Bool(true)))
+                    .collect(),
                 ..Default::default()
             })
             .map_err(|e| diagnostic_from_composer(&e, &self.composer, &shown, source))?;

@@ -96,6 +96,8 @@ pub struct SceneGpu {
     pipelines: HashMap<(u64, String, Vec<Option<TargetFormat>>), wgpu::RenderPipeline>,
     pub camera: super::Camera,
     lights: Vec<super::Light>,
+    /// The material features the scene uses: its shader variant.
+    pub features: super::variant::SceneFeatures,
 }
 
 fn param_f32(params: &BTreeMap<String, ParamValue>, name: &str, default: f32) -> f32 {
@@ -392,6 +394,7 @@ impl SceneGpu {
             shadow_sampler,
             bounds: scene.bounds,
             pipelines: HashMap::new(),
+            features: super::variant::SceneFeatures::of(scene),
             camera: scene.camera,
             lights: scene
                 .lights
@@ -464,14 +467,19 @@ impl SceneGpu {
         } else {
             &self.frame_layout
         };
+        let variant = super::variant::module(
+            &shader.shaders_root,
+            &shader.file,
+            shader.composed.source_hash,
+            self.features,
+        )
+        .map_err(GpuError::Other)?;
         let (pipeline, err) = scoped(ctx, || {
             let module = ctx
                 .device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("scene"),
-                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
-                        shader.composed.module.clone(),
-                    )),
+                    source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned((*variant).clone())),
                 });
             let layout = ctx
                 .device

@@ -5,6 +5,7 @@ pub mod generate;
 mod gltf_import;
 pub mod gpu;
 pub mod material;
+pub mod variant;
 
 pub use gltf_import::{SceneError, load, load_from_bytes};
 
