@@ -247,13 +247,14 @@ fn scenes_compile_only_the_material_features_they_use() {
     )
     .unwrap();
     let lean = names(&lean);
-    for gone in ["fs_proxy"] {
-        assert!(full.iter().any(|n| n == gone), "the full shader has {gone}");
-        assert!(
-            !lean.iter().any(|n| n == gone),
-            "the plain variant still has {gone}"
-        );
-    }
+    assert!(
+        full.iter().any(|n| n == "fs_proxy"),
+        "the full shader has fs_proxy"
+    );
+    assert!(
+        !lean.iter().any(|n| n == "fs_proxy"),
+        "the plain variant still has fs_proxy"
+    );
     // The Ward and noise code is not called (naga_oil keeps only what is used).
     for gone in ["ward", "simplex3"] {
         assert!(
