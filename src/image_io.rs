@@ -128,17 +128,15 @@ pub fn write_image(
 /// Largest image side the `image` node accepts.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
-/// Reads an image as linear RGBA f32 (8/16-bit files are taken as sRGB, EXR/HDR as linear)
-/// and resizes it to `width`×`height`.
-/// Reads an image at its own size with the values as stored (8- and 16-bit files map to
-/// [0, 1], float files unchanged, no colour conversion): the data of file textures such as
-/// paper height maps.
-pub fn read_data(path: &Path) -> Result<TargetImage, ImageError> {
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| err(path, format!("cannot open image: {e}")))?
-        .with_guessed_format()
-        .map_err(|e| err(path, format!("cannot read image: {e}")))?;
-    let (w, h) = reader
+/// Opens and decodes an image file, refusing sizes outside 1..=MAX_IMAGE_SIDE before decoding.
+fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
+    let open = || {
+        image::ImageReader::open(path)
+            .map_err(|e| err(path, format!("cannot open image: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| err(path, format!("cannot read image: {e}")))
+    };
+    let (w, h) = open()?
         .into_dimensions()
         .map_err(|e| err(path, format!("not a readable image: {e}")))?;
     if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
@@ -147,13 +145,16 @@ pub fn read_data(path: &Path) -> Result<TargetImage, ImageError> {
             format!("image is {w}x{h} px; images must be 1..={MAX_IMAGE_SIDE} px per side"),
         ));
     }
-    let img = image::ImageReader::open(path)
-        .map_err(|e| err(path, format!("cannot open image: {e}")))?
-        .with_guessed_format()
-        .map_err(|e| err(path, format!("cannot read image: {e}")))?
+    open()?
         .decode()
-        .map_err(|e| err(path, format!("cannot decode image: {e}")))?;
-    let rgba = img.to_rgba32f();
+        .map_err(|e| err(path, format!("cannot decode image: {e}")))
+}
+
+/// Reads an image at its own size with the values as stored (8- and 16-bit files map to
+/// [0, 1], float files unchanged, no colour conversion): the data of file textures such as
+/// paper height maps.
+pub fn read_data(path: &Path) -> Result<TargetImage, ImageError> {
+    let rgba = decode(path)?.to_rgba32f();
     Ok(TargetImage {
         width: rgba.width(),
         height: rgba.height(),
@@ -161,26 +162,10 @@ pub fn read_data(path: &Path) -> Result<TargetImage, ImageError> {
     })
 }
 
+/// Reads an image as linear RGBA f32 (8/16-bit files are taken as sRGB, EXR/HDR as linear)
+/// and resizes it to `width`×`height`.
 pub fn read_linear(path: &Path, width: u32, height: u32) -> Result<TargetImage, ImageError> {
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| err(path, format!("cannot open image: {e}")))?
-        .with_guessed_format()
-        .map_err(|e| err(path, format!("cannot read image: {e}")))?;
-    let (w, h) = reader
-        .into_dimensions()
-        .map_err(|e| err(path, format!("not a readable image: {e}")))?;
-    if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
-        return Err(err(
-            path,
-            format!("image is {w}x{h} px; images must be 1..={MAX_IMAGE_SIDE} px per side"),
-        ));
-    }
-    let img = image::ImageReader::open(path)
-        .map_err(|e| err(path, format!("cannot open image: {e}")))?
-        .with_guessed_format()
-        .map_err(|e| err(path, format!("cannot read image: {e}")))?
-        .decode()
-        .map_err(|e| err(path, format!("cannot decode image: {e}")))?;
+    let img = decode(path)?;
     let linear_source = matches!(
         img,
         image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)

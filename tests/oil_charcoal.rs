@@ -138,14 +138,23 @@ fn flow_smoothing_preserves_a_step_edge_and_smooths_along_it() {
     let nodes = r#""tensor": (kind: "structure_tensor"), "smooth": (kind: "tensor_smoothing", params: {"sigma": 3.0}), "flow": (kind: "flow_field"), "lic": (kind: "flow_smoothing", params: {"sigma": 4.0})"#;
     let links = r#"("c.color", "tensor.lab"), ("tensor.tensor", "smooth.tensor"), ("smooth.tensor", "flow.tensor"), ("flow.flow", "lic.flow"), ("c.color", "lic.color")"#;
     let out = render(dir.path(), &["c"], nodes, links, "lic.color", (N, N));
+    assert_step_kept_and_noise_halved(&out, &img, "flow smoothing");
+}
+
+/// The vertical 0.2 | 0.8 step at N/2 stays a step (the columns beside it keep their side's
+/// level), and the noise on either side loses at least half of its energy.
+fn assert_step_kept_and_noise_halved(
+    out: &atelier::gpu::TargetImage,
+    img: &impl Fn(u32, u32) -> [f32; 4],
+    what: &str,
+) {
     let (mut before, mut after) = (0.0, 0.0);
     for y in 4..N - 4 {
-        // The step stays a step: the columns beside it keep their side's level.
         let left = out.pixel(N / 2 - 1, y)[0];
         let right = out.pixel(N / 2, y)[0];
         assert!(
             left < 0.3 && right > 0.7,
-            "step blurred at row {y}: {left} | {right}"
+            "{what}: step blurred at row {y}: {left} | {right}"
         );
         for x in [4, 8, N - 8, N - 4] {
             let base = if x < N / 2 { 0.2 } else { 0.8 };
@@ -153,10 +162,7 @@ fn flow_smoothing_preserves_a_step_edge_and_smooths_along_it() {
             after += f64::from(out.pixel(x, y)[0] - base).powi(2);
         }
     }
-    assert!(
-        after < 0.5 * before,
-        "smoothing along the edge removed too little noise: {before} → {after}"
-    );
+    assert!(after < 0.5 * before, "{what}: noise {before} → {after}");
 }
 
 #[test]
@@ -215,6 +221,46 @@ fn one_scene_renders_differently_in_the_three_styles() {
                 styles[i],
                 styles[j],
                 c.mean_flip
+            );
+        }
+    }
+}
+
+#[test]
+fn anisotropic_kuwahara_flattens_regions_and_keeps_a_step_edge() {
+    let dir = tempfile::tempdir().unwrap();
+    let noise = |x: u32, y: u32| (((x * 7 + y * 13) % 5) as f32 - 2.0) * 0.03;
+    let img = move |x: u32, y: u32| {
+        let base = if x < N / 2 { 0.2 } else { 0.8 };
+        let v = base + noise(x, y);
+        [v, v * 0.9, v * 0.8, 1.0]
+    };
+    exr(dir.path(), "c", N, N, img);
+    for sectors in [0.0, 1.0] {
+        let nodes = format!(
+            r#""tensor": (kind: "structure_tensor"), "smooth": (kind: "tensor_smoothing"), "flow": (kind: "flow_field"), "akf": (kind: "anisotropic_kuwahara", params: {{"radius": 4.0, "sectors": {sectors}}})"#
+        );
+        let links = r#"("c.color", "tensor.lab"), ("tensor.tensor", "smooth.tensor"), ("smooth.tensor", "flow.tensor"), ("flow.flow", "akf.flow"), ("c.color", "akf.color")"#;
+        let out = render(dir.path(), &["c"], &nodes, links, "akf.color", (N, N));
+        assert_step_kept_and_noise_halved(&out, &img, &format!("kuwahara, sectors {sectors}"));
+    }
+    // A flat image comes back unchanged.
+    exr(dir.path(), "c", N, N, |_, _| [0.4, 0.5, 0.6, 1.0]);
+    let nodes = r#""flat": (kind: "constant", params: {"value": [0.0, 0.0, 0.0, 0.0]}), "akf": (kind: "anisotropic_kuwahara")"#;
+    let out = render(
+        dir.path(),
+        &["c"],
+        nodes,
+        r#"("flat.vector", "akf.flow"), ("c.color", "akf.color")"#,
+        "akf.color",
+        (N, N),
+    );
+    for y in 0..N {
+        for x in 0..N {
+            close(
+                out.pixel(x, y)[2],
+                input(&|_, _| [0.6; 4], 0, 0)[0],
+                "flat image",
             );
         }
     }
