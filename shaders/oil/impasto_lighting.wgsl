@@ -1,4 +1,5 @@
 #import atelier::sampling::load_uv
+#import atelier::relief::{relief_normal, light_from}
 
 struct Params {
     shading: f32,
@@ -12,7 +13,6 @@ struct Params {
 @group(0) @binding(1) var color: texture_2d<f32>;
 @group(0) @binding(2) var substrate: texture_2d<f32>;
 
-const DEG: f32 = 0.017453292;
 
 fn overlay(base: vec3<f32>, light: f32) -> vec3<f32> {
     let b = clamp(base, vec3<f32>(0.0), vec3<f32>(1.0));
@@ -26,11 +26,8 @@ fn overlay(base: vec3<f32>, light: f32) -> vec3<f32> {
 fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     let c = load_uv(color, uv);
     let s = clamp(load_uv(substrate, uv).rg, vec2<f32>(-4.0), vec2<f32>(5.0));
-    // Same image-space normal as the substrate lighting (x right, y down, z to the viewer).
-    let n = normalize(vec3<f32>(2.0 * (s.x - 0.5), -2.0 * (s.y - 0.5), 1.0));
-    let dir = params.light_direction * DEG;
-    let tilt = clamp(params.light_tilt, -90.0, 90.0) * DEG;
-    let l = vec3<f32>(sin(dir) * cos(tilt), cos(dir) * cos(tilt), sin(tilt));
+    let n = relief_normal(s);
+    let l = light_from(params.light_direction, params.light_tilt);
     let diffuse = max(dot(n, l), 0.0);
     // The strokes' relief light is taken relative to flat paint, so that flat paint keeps its
     // colour (overlay with 0.5 is the identity) and only the relief lights and shades it.
