@@ -295,25 +295,14 @@ impl Renderer {
                     Some(crate::graph::ParamValue::Text(t)) if !t.is_empty() => t.clone(),
                     _ => continue,
                 };
-                // File textures resolve against the graph's folder and may live beside it
-                // (`../assets/substrates/`), but never outside both the project and that folder.
-                if Path::new(&rel).is_absolute() {
-                    return Err(RenderError::Input(format!(
-                        "{}: node `{}`: parameter `{param}`: `{rel}` is absolute; give a path relative to the graph's folder",
-                        graph.path.display(),
-                        pass.node
-                    )));
-                }
-                let path = lexical(&graph.folder().join(&rel));
-                let inside = |base: &Path| path.starts_with(lexical(base));
-                if !inside(&project.root) && !inside(graph.folder()) {
-                    return Err(RenderError::Input(format!(
-                        "{}: node `{}`: parameter `{param}`: `{rel}` escapes the project ({}) and the graph's folder",
-                        graph.path.display(),
-                        pass.node,
-                        project.root.display()
-                    )));
-                }
+                let path = crate::registry::path_beside(graph.folder(), &rel, &project.root)
+                    .map_err(|e| {
+                        RenderError::Input(format!(
+                            "{}: node `{}`: parameter `{param}`: {e}",
+                            graph.path.display(),
+                            pass.node
+                        ))
+                    })?;
                 let key = (path.clone(), 0, 0);
                 let stamp = modified(&path);
                 let fresh = !matches!(self.images.get(&key), Some((m, _)) if *m == stamp && stamp.is_some());
@@ -357,20 +346,4 @@ impl Renderer {
         )?;
         Ok(stats)
     }
-}
-
-/// An absolute path with `.` and `..` resolved by name (no file-system access, no symlinks).
-fn lexical(path: &Path) -> PathBuf {
-    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-    let mut out = PathBuf::new();
-    for c in absolute.components() {
-        match c {
-            std::path::Component::ParentDir => {
-                out.pop();
-            }
-            std::path::Component::CurDir => {}
-            other => out.push(other),
-        }
-    }
-    out
 }

@@ -62,10 +62,18 @@ fn file_key(node: &str, param: &str) -> String {
     format!("{node}/{param}")
 }
 
+/// A decoded image on the GPU (an `image` node's file or a file texture), re-uploaded only when
+/// its contents change.
+struct Staged {
+    hash: u64,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+}
+
 pub struct Executor {
     pub pipelines: PipelineCache,
     pub pool: TexturePool,
-    image_staging: HashMap<String, (u64, wgpu::Texture)>,
+    image_staging: HashMap<String, Staged>,
 }
 
 impl Executor {
@@ -240,22 +248,6 @@ impl Executor {
                             }
                         }
                     }
-                    let file_views: HashMap<String, wgpu::TextureView> = reflected
-                        .bindings
-                        .iter()
-                        .filter_map(|b| match &b.kind {
-                            BindingKind::File(param)
-                                if inputs
-                                    .files
-                                    .contains_key(&(pass.node.clone(), param.clone())) =>
-                            {
-                                self.image_staging.get(&file_key(&pass.node, param)).map(
-                                    |(_, t)| (param.clone(), t.create_view(&Default::default())),
-                                )
-                            }
-                            _ => None,
-                        })
-                        .collect();
                     let mut entries = Vec::new();
                     for b in &reflected.bindings {
                         let resource = match &b.kind {
@@ -286,8 +278,13 @@ impl Executor {
                                     ),
                                 }
                             }
-                            BindingKind::File(param) => match file_views.get(param) {
-                                Some(view) => wgpu::BindingResource::TextureView(view),
+                            BindingKind::File(param) => match inputs
+                                .files
+                                .contains_key(&(pass.node.clone(), param.clone()))
+                                .then(|| self.image_staging.get(&file_key(&pass.node, param)))
+                                .flatten()
+                            {
+                                Some(staged) => wgpu::BindingResource::TextureView(&staged.view),
                                 None => wgpu::BindingResource::TextureView(
                                     self.pool
                                         .zero_view_cached(TargetFormat::Rgba16Float)
@@ -432,7 +429,7 @@ impl Executor {
                     let staging = self
                         .image_staging
                         .get(&pass.node)
-                        .map(|(_, t)| t)
+                        .map(|s| &s.texture)
                         .ok_or_else(|| GpuError::Other("image staging lost".to_string()))?;
                     let target = self
                         .pool
@@ -534,7 +531,7 @@ impl Executor {
             }
             h
         };
-        let fresh = !matches!(self.image_staging.get(node), Some((h, _)) if *h == hash);
+        let fresh = !matches!(self.image_staging.get(node), Some(s) if s.hash == hash);
         if fresh {
             let halfs: Vec<u16> = image
                 .data
@@ -560,7 +557,15 @@ impl Executor {
                 wgpu::util::TextureDataOrder::LayerMajor,
                 bytemuck::cast_slice(&halfs),
             );
-            self.image_staging.insert(node.to_string(), (hash, texture));
+            let view = texture.create_view(&Default::default());
+            self.image_staging.insert(
+                node.to_string(),
+                Staged {
+                    hash,
+                    texture,
+                    view,
+                },
+            );
         }
         Ok(())
     }

@@ -12,7 +12,9 @@ pub struct TargetImage {
 }
 
 impl TargetImage {
-    /// Bilinear resample to `width` x `height` (texel centres aligned, edges clamped).
+    /// Bilinear resample to `width` x `height` (texel centres aligned, edges clamped). Written
+    /// out because `image::imageops::resize` clamps f32 data to [0, 1], which would flatten
+    /// depth and signed control maps.
     pub fn resized(&self, width: u32, height: u32) -> TargetImage {
         let (sw, sh) = (self.width.max(1), self.height.max(1));
         let mut data = Vec::with_capacity((width * height * 4) as usize);

@@ -107,6 +107,41 @@ pub fn contained_path(base: &Path, rel: &str) -> Result<PathBuf, String> {
     Ok(base.join(rel_path))
 }
 
+/// A path relative to `folder` that may lead beside it (`../assets/`) but never out of both
+/// `folder` and the project: file textures, which graphs share from `assets/`.
+pub fn path_beside(folder: &Path, rel: &str, project_root: &Path) -> Result<PathBuf, String> {
+    if Path::new(rel).is_absolute() {
+        return Err(format!(
+            "`{rel}` is absolute; give a path relative to the graph's folder"
+        ));
+    }
+    let path = lexical(&folder.join(rel));
+    if path.starts_with(lexical(project_root)) || path.starts_with(lexical(folder)) {
+        Ok(path)
+    } else {
+        Err(format!(
+            "`{rel}` escapes the project ({}) and the graph's folder",
+            project_root.display()
+        ))
+    }
+}
+
+/// An absolute path with `.` and `..` resolved by name (no file-system access, no symlinks).
+fn lexical(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = PathBuf::new();
+    for c in absolute.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => out.push(other),
+        }
+    }
+    out
+}
+
 fn check_value(p: &ParamDesc, v: &ParamValue) -> Result<(), String> {
     let ok = match (p.ty, v) {
         (ParamType::Float | ParamType::Int | ParamType::Enum, ParamValue::Number(_)) => true,

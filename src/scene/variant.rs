@@ -46,18 +46,17 @@ impl SceneFeatures {
     }
 
     pub fn of(scene: &Scene) -> Self {
-        let used = scene
-            .meshes
-            .iter()
-            .filter_map(|m| m.material.and_then(|i| scene.materials.get(i)));
+        // Meshes without a material use the default one.
+        let default = super::Material::default();
         let mut f = SceneFeatures {
             proxies: scene.meshes.iter().any(|m| m.proxy.is_some()),
             ..Default::default()
         };
-        let mut any_default = false;
-        let mut count = 0;
-        for m in used {
-            count += 1;
+        for mesh in &scene.meshes {
+            let m = mesh
+                .material
+                .and_then(|i| scene.materials.get(i))
+                .unwrap_or(&default);
             let p = &m.painterly;
             f.specular |= p.specular_model != SpecularModel::None;
             f.ward |= p.specular_model == SpecularModel::Ward;
@@ -68,12 +67,6 @@ impl SceneFeatures {
                 .noise
                 .iter()
                 .any(|n| n.enabled && (n.intensity != 0.0 || n.offset != 0.0));
-        }
-        // Meshes without a material use the default one.
-        any_default |= scene.meshes.iter().any(|m| m.material.is_none());
-        if any_default || count == 0 {
-            let d = super::Material::default();
-            f.specular |= d.painterly.specular_model != SpecularModel::None;
         }
         f
     }
