@@ -1,13 +1,23 @@
 //! Regenerates the project's generated files: `cargo run --example generate_assets`.
-//! - `assets/scenes/*.gltf` from the scene generator (`tests/scene.rs` checks the shipped
-//!   files equal the generator's output);
+//! - `assets/scenes/*.gltf` from the scene generator, and the teapot's art-direction sidecar
+//!   (`tests/scene.rs` checks the shipped files equal the generator's output);
 //! - `assets/substrates/*.png`: the shipped papers (1024², seamless, 16-bit height);
 //! - `graphs/*.ron` rewritten in canonical form (sorted, one node per line).
+//!
+//! `cargo run --example generate_assets -- scenes` writes the scenes only.
 
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenes_only = std::env::args().nth(1).as_deref() == Some("scenes");
+    let teapot = match atelier::scene::generate::teapot_gltf() {
+        Ok(text) => text,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let scenes = [
         (
             "assets/scenes/still_life.gltf",
@@ -21,6 +31,11 @@ fn main() -> ExitCode {
             "assets/scenes/sphere_study.gltf",
             atelier::scene::generate::sphere_study_asset(),
         ),
+        ("assets/scenes/teapot.gltf", teapot),
+        (
+            "assets/scenes/teapot.art.json",
+            atelier::scene::generate::teapot_art_json(),
+        ),
     ];
     for (rel, text) in scenes {
         let path = root.join(rel);
@@ -29,6 +44,9 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
         println!("wrote {}", path.display());
+    }
+    if scenes_only {
+        return ExitCode::SUCCESS;
     }
     let substrates = root.join("assets/substrates");
     if let Err(e) = std::fs::create_dir_all(&substrates) {
@@ -42,9 +60,10 @@ fn main() -> ExitCode {
             eprintln!("error: {}: {e}", path.display());
             return ExitCode::FAILURE;
         }
-        let (lo, hi) = atelier::substrate::inclination_percentiles(&map, 0.5);
+        let relief = atelier::substrate::RELIEF;
+        let (lo, hi) = atelier::substrate::inclination_percentiles(&map, relief);
         println!(
-            "wrote {} (U inclination 1-99 %: {lo:.3}..{hi:.3} at relief 0.5)",
+            "wrote {} (U inclination 1-99 %: {lo:.3}..{hi:.3} at relief {relief})",
             path.display()
         );
     }

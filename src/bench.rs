@@ -394,18 +394,24 @@ pub fn tradeoff_markdown(
 /// (DejaVu Sans, Bitstream Vera licence: `assets/fonts/DejaVuSans-LICENSE.txt`).
 static PLOT_FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
+/// Registers the shipped font as plotters' "sans-serif" (once per process), for plots and
+/// the labels of CI report images.
+pub(crate) fn register_plot_font() -> Result<(), String> {
+    static FONT: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    FONT.get_or_init(|| {
+        plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, PLOT_FONT)
+            .map_err(|_| "the plot font is not a readable TrueType font".to_string())
+    })
+    .clone()
+}
+
 /// The time-against-error plot of a trade-off (PNG bytes): one point per tier, frame median
 /// on x, mean FLIP against `reference` on y.
 pub fn tradeoff_plot(title: &str, results: &[TierResult]) -> Result<Vec<u8>, String> {
     use plotters::prelude::*;
     const W: u32 = 720;
     const H: u32 = 440;
-    static FONT: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
-    FONT.get_or_init(|| {
-        plotters::style::register_font("sans-serif", FontStyle::Normal, PLOT_FONT)
-            .map_err(|_| "the plot font is not a readable TrueType font".to_string())
-    })
-    .clone()?;
+    register_plot_font()?;
     let mut buf = vec![255u8; (W * H * 3) as usize];
     {
         let fail = |e: &dyn std::fmt::Display| format!("cannot draw the trade-off plot: {e}");

@@ -11,13 +11,13 @@
 //! ```
 
 use crate::compare::{self, Comparison};
-use crate::compile::Tier;
+use crate::compile::{CompileError, Tier};
 use crate::graph::{ParamValue, SocketRef};
-use crate::project::Project;
+use crate::project::{LoadedGraph, Project};
 use crate::render::{RenderRequest, Renderer};
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Default thresholds, calibrated in `tests/golden.rs`.
@@ -126,7 +126,7 @@ impl CaseResult {
 }
 
 pub fn load_manifest(path: &Path) -> Result<Manifest, String> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input_file::read_to_string(path)
         .map_err(|e| format!("{}: cannot read manifest: {e}", path.display()))?;
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
@@ -182,51 +182,222 @@ pub struct RunOptions {
     pub progress_bar: bool,
     /// Print a line per case.
     pub verbose: bool,
+    /// The project of every case (`--project`); default: the nearest one above each graph.
+    pub project: Option<PathBuf>,
+}
+
+/// A case checked against the files it names, ready to render.
+struct PreparedCase {
+    case: Case,
+    /// Index into [`Prepared::projects`].
+    project: usize,
+    /// The graph, or why it does not load (a failure of the case, not of the manifest).
+    graph: Result<LoadedGraph, String>,
+    request: RenderRequest,
+}
+
+/// A manifest whose cases all name files that exist and requests that fit their graphs.
+pub struct Prepared {
+    manifest_path: PathBuf,
+    folder: PathBuf,
+    projects: Vec<Project>,
+    cases: Vec<PreparedCase>,
+}
+
+impl Prepared {
+    pub fn len(&self) -> usize {
+        self.cases.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cases.is_empty()
+    }
+}
+
+/// Errors a case's own `target` and `exposed` values cause in its graph (found by compiling on
+/// the CPU with and without them), as opposed to problems of the graph itself.
+fn request_errors(project: &Project, graph: &LoadedGraph, request: &RenderRequest) -> Vec<String> {
+    let bare = crate::compile::Request {
+        tier: request.tier,
+        width: request.width,
+        height: request.height,
+        ..Default::default()
+    };
+    let with_case = crate::compile::Request {
+        outputs: request.target.iter().cloned().collect(),
+        exposed: request.exposed.clone(),
+        ..bare.clone()
+    };
+    let errors_of = |r: &crate::compile::Request| {
+        crate::compile::compile(&graph.graph, &project.registry, r)
+            .err()
+            .map(|e| e.0)
+            .unwrap_or_default()
+    };
+    let own = errors_of(&bare);
+    errors_of(&with_case)
+        .into_iter()
+        .filter(|e| {
+            matches!(
+                e,
+                CompileError::Exposed { .. } | CompileError::UnknownTarget { .. }
+            ) && !own.contains(e)
+        })
+        .map(|e| e.to_string())
+        .collect()
+}
+
+/// Reads the manifest and checks every case before anything renders: the files it names
+/// exist, its target parses and names a socket of the graph, its exposed values fit the graph,
+/// and a project holds the node kinds. Every problem is listed (bad input: `atelier ci` exits
+/// 2). A graph that exists but does not load is the case's failure, reported when it runs.
+pub fn prepare(manifest_path: &Path, options: &RunOptions) -> Result<Prepared, String> {
+    let manifest = load_manifest(manifest_path)?;
+    let folder = manifest_path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    let mut projects: Vec<Project> = Vec::new();
+    // Cases of one project share its loaded node kinds.
+    let project_for = |projects: &mut Vec<Project>, root: PathBuf| -> Result<usize, String> {
+        if let Some(i) = projects.iter().position(|p| p.root == root) {
+            return Ok(i);
+        }
+        projects.push(Project::open(&root)?);
+        Ok(projects.len() - 1)
+    };
+    let mut problems = Vec::new();
+    let mut cases = Vec::new();
+    for case in &manifest.cases {
+        let mut problem = |why: String| problems.push(format!("case `{}`: {why}", case.name));
+        let graph_path = folder.join(&case.graph);
+        let mut ok = true;
+        if !graph_path.is_file() {
+            problem(format!("graph {} does not exist", graph_path.display()));
+            ok = false;
+        }
+        let scene = case.scene.as_ref().map(|s| folder.join(s));
+        if let Some(s) = &scene
+            && !s.is_file()
+        {
+            problem(format!("scene {} does not exist", s.display()));
+            ok = false;
+        }
+        let mut exposed = BTreeMap::new();
+        if let Some(p) = &case.preset {
+            match crate::preset::load(&folder.join(p)) {
+                Ok(preset) => exposed.extend(preset.values),
+                Err(e) => {
+                    problem(format!("preset: {e}"));
+                    ok = false;
+                }
+            }
+        }
+        exposed.extend(case.exposed.clone());
+        let target = match case.target.as_deref().map(SocketRef::parse) {
+            Some(Ok(t)) => Some(t),
+            Some(Err(e)) => {
+                problem(format!("target: {e}"));
+                ok = false;
+                None
+            }
+            None => None,
+        };
+        if !ok {
+            continue;
+        }
+        let root = match &options.project {
+            Some(p) => p.clone(),
+            None => match Project::find_root(&graph_path) {
+                Ok(r) => r,
+                Err(e) => {
+                    problem(e);
+                    continue;
+                }
+            },
+        };
+        let project = match project_for(&mut projects, root) {
+            Ok(i) => i,
+            Err(e) => {
+                problem(e);
+                continue;
+            }
+        };
+        let request = RenderRequest {
+            width: case.size.0,
+            height: case.size.1,
+            tier: case.quality,
+            target,
+            scene,
+            exposed,
+            ..Default::default()
+        };
+        let graph = projects[project]
+            .load_graph(&graph_path)
+            .map_err(|e| e.to_string());
+        if let Ok(g) = &graph {
+            for e in request_errors(&projects[project], g, &request) {
+                problem(e);
+            }
+        }
+        cases.push(PreparedCase {
+            case: case.clone(),
+            project,
+            graph,
+            request,
+        });
+    }
+    if !problems.is_empty() {
+        return Err(format!(
+            "{}: {} problem(s) in the manifest; nothing was rendered:\n{}",
+            manifest_path.display(),
+            problems.len(),
+            problems.join("\n")
+        ));
+    }
+    Ok(Prepared {
+        manifest_path: manifest_path.to_path_buf(),
+        folder,
+        projects,
+        cases,
+    })
 }
 
 fn render_case(
     renderer: &mut Renderer,
-    folder: &Path,
-    case: &Case,
+    project: &Project,
+    prepared: &PreparedCase,
 ) -> Result<(Vec<u8>, u32, u32), String> {
-    let graph_path = folder.join(&case.graph);
-    if !graph_path.is_file() {
-        return Err(format!("graph {} does not exist", graph_path.display()));
-    }
-    let project = Project::discover(&graph_path)?;
-    let loaded = project.load_graph(&graph_path).map_err(|e| e.to_string())?;
-    let mut exposed = BTreeMap::new();
-    if let Some(p) = &case.preset {
-        exposed.extend(crate::preset::load(&folder.join(p))?.values);
-    }
-    exposed.extend(case.exposed.clone());
-    let target = match &case.target {
-        Some(t) => Some(SocketRef::parse(t)?),
-        None => None,
-    };
-    let request = RenderRequest {
-        width: case.size.0,
-        height: case.size.1,
-        tier: case.quality,
-        target,
-        scene: case.scene.as_ref().map(|s| folder.join(s)),
-        exposed,
-        ..Default::default()
-    };
+    let graph = prepared.graph.as_ref().map_err(Clone::clone)?;
     let r = renderer
-        .render(&project, &loaded, &request)
+        .render(project, graph, &prepared.request)
         .map_err(|e| e.to_string())?;
     let rgb = compare::rgba_to_rgb(&crate::image_io::to_rgba8(&r.image, r.socket_type));
     Ok((rgb, r.image.width, r.image.height))
 }
 
+/// The command that approves a case's look, as the user would type it.
+fn update_command(prepared: &Prepared, options: &RunOptions) -> String {
+    let project = options
+        .project
+        .as_ref()
+        .map(|p| format!(" --project {}", p.display()))
+        .unwrap_or_default();
+    format!(
+        "atelier ci {} --update{project}",
+        prepared.manifest_path.display()
+    )
+}
+
 fn run_case(
     renderer: &mut Renderer,
-    folder: &Path,
-    case: &Case,
+    prepared: &Prepared,
+    index: usize,
     options: &RunOptions,
 ) -> CaseResult {
     let start = Instant::now();
+    let pc = &prepared.cases[index];
+    let case = &pc.case;
     let mut result = CaseResult {
         name: case.name.clone(),
         outcome: Outcome::Passed,
@@ -234,7 +405,7 @@ fn run_case(
         time: Duration::ZERO,
         images: None,
     };
-    let (actual, w, h) = match render_case(renderer, folder, case) {
+    let (actual, w, h) = match render_case(renderer, &prepared.projects[pc.project], pc) {
         Ok(r) => r,
         Err(why) => {
             result.outcome = Outcome::Error(why);
@@ -242,7 +413,7 @@ fn run_case(
             return result;
         }
     };
-    let reference_path = folder.join(&case.reference);
+    let reference_path = prepared.folder.join(&case.reference);
     let reference = if reference_path.is_file() {
         match compare::read_rgb8(&reference_path) {
             Ok(r) => Some(r),
@@ -259,8 +430,9 @@ fn run_case(
         None if matches!(result.outcome, Outcome::Error(_)) => {}
         None => {
             result.outcome = Outcome::Failed(format!(
-                "reference {} does not exist; run `atelier ci --update` to approve this look",
-                reference_path.display()
+                "reference {} does not exist; approve this look with `{}`",
+                reference_path.display(),
+                update_command(prepared, options)
             ))
         }
         Some((data, rw, rh)) => match compare::compare_rgb8(data, &actual, (*rw, *rh), (w, h)) {
@@ -278,7 +450,14 @@ fn run_case(
         },
     }
     if options.update && matches!(result.outcome, Outcome::Failed(_)) {
-        match compare::write_rgb_png(&reference_path, &actual, w, h) {
+        // A fresh repository has no reference folder yet.
+        let written = match reference_path.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir)
+                .map_err(|e| format!("{}: cannot create folder: {e}", dir.display())),
+            _ => Ok(()),
+        }
+        .and_then(|()| compare::write_rgb_png(&reference_path, &actual, w, h));
+        match written {
             Ok(()) => result.outcome = Outcome::Updated,
             Err(e) => result.outcome = Outcome::Error(e),
         }
@@ -299,19 +478,25 @@ fn run_case(
     result
 }
 
-/// Renders and compares every case of a manifest.
+/// Renders and compares every case of a manifest ([`prepare`], then [`run_prepared`]).
 pub fn run(
     manifest_path: &Path,
     renderer: &mut Renderer,
     options: &RunOptions,
 ) -> Result<Vec<CaseResult>, String> {
-    let manifest = load_manifest(manifest_path)?;
-    let folder = manifest_path
-        .parent()
-        .unwrap_or(Path::new("."))
-        .to_path_buf();
+    let prepared = prepare(manifest_path, options)?;
+    Ok(run_prepared(&prepared, renderer, options))
+}
+
+/// Renders and compares every case of a prepared manifest.
+pub fn run_prepared(
+    prepared: &Prepared,
+    renderer: &mut Renderer,
+    options: &RunOptions,
+) -> Vec<CaseResult> {
+    let count = prepared.cases.len();
     let bar = if options.progress_bar {
-        let bar = indicatif::ProgressBar::new(manifest.cases.len() as u64);
+        let bar = indicatif::ProgressBar::new(count as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}") {
             bar.set_style(style);
         }
@@ -320,11 +505,11 @@ pub fn run(
         None
     };
     let mut results = Vec::new();
-    for (i, case) in manifest.cases.iter().enumerate() {
+    for i in 0..count {
         if let Some(b) = &bar {
-            b.set_message(case.name.clone());
+            b.set_message(prepared.cases[i].case.name.clone());
         }
-        let r = run_case(renderer, &folder, case, options);
+        let r = run_case(renderer, prepared, i, options);
         match &bar {
             Some(b) => {
                 if !r.passed() {
@@ -332,9 +517,7 @@ pub fn run(
                 }
                 b.inc(1);
             }
-            None if options.verbose => {
-                eprintln!("[{}/{}] {}", i + 1, manifest.cases.len(), r.line())
-            }
+            None if options.verbose => eprintln!("[{}/{count}] {}", i + 1, r.line()),
             None => {}
         }
         results.push(r);
@@ -342,8 +525,73 @@ pub fn run(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok(results)
+    results
 }
+
+/// Height of the caption strip above the panels of `side_by_side.png`.
+const CAPTION_HEIGHT: u32 = 22;
+
+/// The report's side-by-side image: captioned panels in a row; a missing panel (no reference
+/// yet, so no diff) is grey with a caption saying why instead of black.
+fn captioned_side_by_side(
+    panels: &[(&str, Option<&[u8]>)],
+    width: u32,
+    height: u32,
+) -> Result<(Vec<u8>, u32, u32), String> {
+    use plotters::prelude::*;
+    crate::bench::register_plot_font()?;
+    let total_w = width * panels.len() as u32;
+    let total_h = height + CAPTION_HEIGHT;
+    let row = width as usize * 3;
+    let mut buf = vec![0u8; total_w as usize * 3 * total_h as usize];
+    // Panels first, under the caption strip.
+    for (p, (_, pixels)) in panels.iter().enumerate() {
+        for y in 0..height as usize {
+            let at = ((y + CAPTION_HEIGHT as usize) * total_w as usize + p * width as usize) * 3;
+            match pixels.and_then(|px| px.get(y * row..(y + 1) * row)) {
+                Some(line) => buf[at..at + row].copy_from_slice(line),
+                None => buf[at..at + row].fill(96),
+            }
+        }
+    }
+    {
+        let fail = |e: &dyn std::fmt::Display| format!("cannot caption side_by_side.png: {e}");
+        let root = BitMapBackend::with_buffer(&mut buf, (total_w, total_h)).into_drawing_area();
+        let size = (CAPTION_HEIGHT as f64 * 0.65)
+            .min(width as f64 / 6.0)
+            .max(6.0);
+        let style = ("sans-serif", size).into_font().color(&WHITE);
+        for (p, (caption, pixels)) in panels.iter().enumerate() {
+            let x = (p as u32 * width) as i32;
+            root.draw(&Rectangle::new(
+                [(x, 0), (x + width as i32 - 1, CAPTION_HEIGHT as i32 - 1)],
+                RGBColor(32, 32, 32).filled(),
+            ))
+            .map_err(|e| fail(&e))?;
+            root.draw(&Text::new(caption.to_string(), (x + 4, 4), style.clone()))
+                .map_err(|e| fail(&e))?;
+            if pixels.is_none() {
+                root.draw(&Text::new(
+                    format!("no {caption}"),
+                    (x + 4, (CAPTION_HEIGHT + height / 2) as i32),
+                    style.clone(),
+                ))
+                .map_err(|e| fail(&e))?;
+            }
+        }
+        root.present().map_err(|e| fail(&e))?;
+    }
+    Ok((buf, total_w, total_h))
+}
+
+/// The images `write_report` keeps for a failing case; removed when the case passes again, so
+/// a report never shows images of an earlier failure.
+const CASE_IMAGES: [&str; 4] = [
+    "reference.png",
+    "actual.png",
+    "diff.png",
+    "side_by_side.png",
+];
 
 fn xml_escape_md(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
@@ -374,8 +622,20 @@ pub fn write_report(
             Outcome::Error(why) => ("**error**".to_string(), why.clone()),
         };
         let mut images = String::new();
+        let case_dir = dir.join(&r.name);
+        // Images of an earlier run go first: a case keeps only what this run found.
+        for f in CASE_IMAGES {
+            let stale = case_dir.join(f);
+            if stale.is_file() {
+                std::fs::remove_file(&stale)
+                    .map_err(|e| format!("{}: cannot remove: {e}", stale.display()))?;
+            }
+        }
+        if r.images.is_none() && case_dir.is_dir() {
+            // Only an emptied folder goes; anything else in it is not ours.
+            let _ = std::fs::remove_dir(&case_dir);
+        }
         if let Some(img) = &r.images {
-            let case_dir = dir.join(&r.name);
             std::fs::create_dir_all(&case_dir)
                 .map_err(|e| format!("{}: {e}", case_dir.display()))?;
             compare::write_rgb_png(
@@ -384,22 +644,22 @@ pub fn write_report(
                 img.width,
                 img.height,
             )?;
-            let blank = vec![0u8; img.actual.len()];
-            let reference = img.reference.as_deref().unwrap_or(&blank);
-            let diff = img.diff.as_deref().unwrap_or(&blank);
             if let Some(r) = &img.reference {
                 compare::write_rgb_png(&case_dir.join("reference.png"), r, img.width, img.height)?;
             }
             if let Some(d) = &img.diff {
                 compare::write_rgb_png(&case_dir.join("diff.png"), d, img.width, img.height)?;
             }
-            let sbs = compare::side_by_side(&[reference, &img.actual, diff], img.width, img.height);
-            compare::write_rgb_png(
-                &case_dir.join("side_by_side.png"),
-                &sbs,
-                img.width * 3,
+            let (sbs, sw, sh) = captioned_side_by_side(
+                &[
+                    ("reference", img.reference.as_deref()),
+                    ("actual", Some(&img.actual)),
+                    ("diff", img.diff.as_deref()),
+                ],
+                img.width,
                 img.height,
             )?;
+            compare::write_rgb_png(&case_dir.join("side_by_side.png"), &sbs, sw, sh)?;
             images = format!(
                 "[reference \\| actual \\| diff]({}/side_by_side.png)",
                 r.name

@@ -67,6 +67,13 @@ pub fn compare_rgb8(
 
 /// Reads an image file as RGB8 (alpha dropped).
 pub fn read_rgb8(path: &std::path::Path) -> Result<(Vec<u8>, u32, u32), CompareError> {
+    // Checked before opening: opening a FIFO blocks, and a device reads without end.
+    crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES).map_err(|e| {
+        CompareError::Read {
+            path: path.display().to_string(),
+            why: e.to_string(),
+        }
+    })?;
     let img = image::open(path).map_err(|e| CompareError::Read {
         path: path.display().to_string(),
         why: e.to_string(),
@@ -87,22 +94,6 @@ pub fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
 pub fn heatmap(c: &Comparison) -> Vec<u8> {
     let map = nv_flip::FlipImageFloat::with_data(c.width, c.height, &c.error_map);
     map.apply_color_lut(&nv_flip::magma_lut()).to_vec()
-}
-
-/// Puts RGB8 images of equal height next to each other.
-pub fn side_by_side(images: &[&[u8]], width: u32, height: u32) -> Vec<u8> {
-    let row = width as usize * 3;
-    let mut out = Vec::with_capacity(row * images.len() * height as usize);
-    for y in 0..height as usize {
-        for img in images {
-            if let Some(line) = img.get(y * row..(y + 1) * row) {
-                out.extend_from_slice(line);
-            } else {
-                out.extend(std::iter::repeat_n(0u8, row));
-            }
-        }
-    }
-    out
 }
 
 /// Writes an RGB8 buffer as PNG atomically.

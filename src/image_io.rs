@@ -130,6 +130,9 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 
 /// Opens and decodes an image file, refusing sizes outside 1..=MAX_IMAGE_SIDE before decoding.
 fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
+    // Checked before opening: opening a FIFO blocks, and a device reads without end.
+    crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES)
+        .map_err(|e| err(path, format!("cannot open image: {e}")))?;
     let open = || {
         image::ImageReader::open(path)
             .map_err(|e| err(path, format!("cannot open image: {e}")))?

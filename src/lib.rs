@@ -24,6 +24,8 @@ pub mod editor;
 pub mod gpu;
 pub mod graph;
 pub mod image_io;
+pub mod input_file;
+pub mod look;
 pub mod preset;
 pub mod project;
 pub mod registry;

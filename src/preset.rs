@@ -36,7 +36,7 @@ pub struct Preset {
 pub const FOLDER: &str = "assets/presets";
 
 pub fn load(path: &Path) -> Result<Preset, String> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input_file::read_to_string(path)
         .map_err(|e| format!("{}: cannot read preset: {e}", path.display()))?;
     ron::from_str(&text).map_err(|e| {
         format!(

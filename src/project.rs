@@ -51,6 +51,12 @@ impl Project {
     /// The project a file belongs to: the nearest folder above it with `nodes/` and
     /// `shaders/`, else the current directory.
     pub fn discover(start: &Path) -> Result<Project, String> {
+        Project::open(Project::find_root(start)?)
+    }
+
+    /// The folder [`Project::discover`] would open, without loading its node kinds.
+    pub fn find_root(start: &Path) -> Result<PathBuf, String> {
+        let is_project = |d: &Path| d.join("nodes").is_dir() && d.join("shaders").is_dir();
         let abs = std::fs::canonicalize(start).unwrap_or_else(|_| start.to_path_buf());
         let mut dir = if abs.is_dir() {
             Some(abs.as_path())
@@ -58,12 +64,20 @@ impl Project {
             abs.parent()
         };
         while let Some(d) = dir {
-            if d.join("nodes").is_dir() && d.join("shaders").is_dir() {
-                return Project::open(d);
+            if is_project(d) {
+                return Ok(d.to_path_buf());
             }
             dir = d.parent();
         }
-        Project::open(std::env::current_dir().map_err(|e| e.to_string())?)
+        let cwd = std::env::current_dir().map_err(|e| e.to_string())?;
+        if is_project(&cwd) {
+            return Ok(cwd);
+        }
+        Err(format!(
+            "no Atelier project for {}: neither a folder above it nor the current folder {} holds `nodes/` and `shaders/` (the node kinds and their WGSL); copy them into the repository or name a checkout with --project DIR",
+            start.display(),
+            cwd.display()
+        ))
     }
 
     pub fn load_graph(&self, path: impl AsRef<Path>) -> Result<LoadedGraph, GraphFileError> {

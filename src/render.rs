@@ -94,6 +94,80 @@ struct CachedScene {
     gpu: SceneGpu,
     /// The camera the scene file gave (or that frames it), restored when a request has none.
     camera: scene::Camera,
+    /// The visible depth last computed, with the view it was computed for.
+    visible: Option<(ViewKey, Result<scene::view::VisibleDepth, String>)>,
+}
+
+/// What the visible depth of an uploaded scene depends on besides the scene itself: the
+/// camera, the picture's aspect and the scene time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ViewKey {
+    camera: scene::Camera,
+    aspect: f32,
+    time: f32,
+}
+
+impl CachedScene {
+    /// The eye depths of the surfaces the current camera sees at `time` (cached per view: the
+    /// editor asks every frame).
+    fn visible_depth(
+        &mut self,
+        time: f32,
+        aspect: f32,
+    ) -> Result<scene::view::VisibleDepth, String> {
+        let key = ViewKey {
+            camera: self.gpu.camera,
+            aspect,
+            time,
+        };
+        if let Some((k, d)) = &self.visible
+            && *k == key
+        {
+            return d.clone();
+        }
+        let d = visible_depth_of(&self.applied, &key.camera, time, aspect);
+        self.visible = Some((key, d.clone()));
+        d
+    }
+}
+
+/// The eye depths of what `camera` sees of `scene` at `time`, or why there are none.
+fn visible_depth_of(
+    scene: &scene::Scene,
+    camera: &scene::Camera,
+    time: f32,
+    aspect: f32,
+) -> Result<scene::view::VisibleDepth, String> {
+    let worlds = scene.rig.mesh_worlds(&scene.meshes, time);
+    scene::view::visible_depth(scene, &worlds, camera, aspect)
+        .ok_or_else(|| "no surface of the scene is in view".to_string())
+}
+
+/// Resolves a plan's scene-relative parameters without a GPU: for the graph's scene (or
+/// `scene`) seen by its own camera at `time`, as a render without an editor camera sees it.
+/// What `atelier check --plan` prints; a scene that does not load leaves the nodes' values
+/// and says why.
+pub fn resolve_scene_on_cpu(graph: &LoadedGraph, scene: Option<&Path>, time: f32, plan: &mut Plan) {
+    if !plan.needs_visible_depth() {
+        return;
+    }
+    let renders_scene = plan
+        .passes
+        .iter()
+        .any(|p| matches!(p.op, PassOp::Scene { .. }));
+    let path = scene.map(Path::to_path_buf).or_else(|| graph.scene_path());
+    let depth = match (renders_scene, path) {
+        (false, _) => Err("the plan renders no scene".to_string()),
+        (true, None) => Err("the graph names no scene".to_string()),
+        (true, Some(path)) => match scene::load(&path) {
+            Ok(s) => {
+                let aspect = plan.width as f32 / plan.height.max(1) as f32;
+                visible_depth_of(&s, &scene::view::camera_at(&s, time), time, aspect)
+            }
+            Err(e) => Err(format!("the scene does not load ({e})")),
+        },
+    };
+    plan.resolve_scene(depth);
 }
 
 /// A GPU context with its caches (pipelines, textures, uploaded scenes), reused across frames.
@@ -252,8 +326,8 @@ impl Renderer {
             }
             .into());
         }
-        let plan = self.compile(project, graph, request)?;
-        let stats = self.execute(project, graph, request, &plan)?;
+        let mut plan = self.compile(project, graph, request)?;
+        let stats = self.execute_resolving(project, graph, request, &mut plan)?;
         let output = plan
             .outputs
             .first()
@@ -333,13 +407,27 @@ impl Renderer {
         Ok(gpu)
     }
 
-    /// Executes a compiled plan (loading the scene and images it needs).
+    /// Executes a compiled plan (loading the scene and images it needs), with its
+    /// scene-relative parameters resolved for this request's scene and camera.
     pub fn execute(
         &mut self,
         project: &Project,
         graph: &LoadedGraph,
         request: &RenderRequest,
         plan: &Plan,
+    ) -> Result<FrameStats, RenderError> {
+        let mut resolved = plan.clone();
+        self.execute_resolving(project, graph, request, &mut resolved)
+    }
+
+    /// [`Renderer::execute`], leaving in `plan` the scene-relative values it used (for front
+    /// ends that show them).
+    pub fn execute_resolving(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+        plan: &mut Plan,
     ) -> Result<FrameStats, RenderError> {
         self.recover_if_lost()?;
         let needs_scene = plan
@@ -383,6 +471,7 @@ impl Renderer {
                         applied,
                         art,
                         art_generation: wanted,
+                        visible: None,
                     },
                 );
             } else if stale
@@ -407,6 +496,7 @@ impl Renderer {
                         cached.gpu = gpu;
                     }
                     cached.applied = applied;
+                    cached.visible = None;
                     cached.art = art;
                     cached.art_generation = wanted;
                 }
@@ -419,6 +509,15 @@ impl Renderer {
         } else {
             None
         };
+        if plan.needs_visible_depth() {
+            let aspect = plan.width as f32 / plan.height.max(1) as f32;
+            let depth = match scene_key.as_ref().and_then(|k| self.scenes.get_mut(k)) {
+                Some(cached) => cached.visible_depth(request.time, aspect),
+                None => Err("the plan renders no scene".to_string()),
+            };
+            plan.resolve_scene(depth);
+        }
+        let plan: &Plan = plan;
         // Images of `image` nodes, resolved against the graph's folder.
         let mut image_keys = Vec::new();
         for pass in plan.passes.iter().filter(|p| matches!(p.op, PassOp::Image)) {

@@ -276,3 +276,135 @@ fn check_plan_shows_the_scene_shader_variant() {
     let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(json["scene_variant"], "specular+ward+noise+proxy");
 }
+
+/// A copy of the project with a kind, `posterize`, whose WGSL returns three channels from a
+/// four-channel function, and a graph that uses it.
+fn project_with_a_broken_kind() -> tempfile::TempDir {
+    let dir = common::temp_project();
+    let write = |rel: &str, text: &str| {
+        let path = dir.path().join(rel);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    };
+    write(
+        "nodes/studio/posterize.ron",
+        r#"NodeKind(name: "posterize", category: Util, shader: "studio/posterize.wgsl",
+    inputs: [(name: "color", type: Color)], outputs: [(name: "color", type: Color)],
+    params: [(name: "levels", type: Float, default: 4.0)])"#,
+    );
+    write(
+        "shaders/studio/posterize.wgsl",
+        "#import atelier::sampling::sample_bilinear\nstruct Params { levels: f32, };\n@group(0) @binding(0) var<uniform> params: Params;\n@group(0) @binding(1) var color: texture_2d<f32>;\n@fragment\nfn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {\n    let c = sample_bilinear(color, uv);\n    return floor(c.rgb * params.levels) / params.levels;\n}\n",
+    );
+    write(
+        "graphs/posterized.ron",
+        r#"Graph(format: 1, nodes: {"c": (kind: "constant"), "p": (kind: "posterize"), "out": (kind: "output")}, links: [("c.color", "p.color"), ("p.color", "out.color")])"#,
+    );
+    dir
+}
+
+#[test]
+fn a_kind_that_failed_to_load_is_named_with_its_reason() {
+    let dir = project_with_a_broken_kind();
+    let reason = "shaders/studio/posterize.wgsl:8:5: `return` gives vec3<f32>, but `fs_main` is declared to return vec4<f32>";
+    // A graph that uses it: check and render both say why the kind is missing.
+    let out = dir.path().join("out.png");
+    for args in [
+        vec!["check", "graphs/posterized.ron"],
+        vec![
+            "render",
+            "graphs/posterized.ron",
+            "--size",
+            "16x16",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    ] {
+        let o = atelier(&args, dir.path());
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let e = stderr(&o);
+        assert!(
+            e.contains(&format!(
+                "graphs/posterized.ron: node `p`: kind `posterize` failed to load: {reason}"
+            )),
+            "{args:?}: {e}"
+        );
+        assert!(!e.contains("unknown node kind"), "{args:?}: {e}");
+    }
+    assert!(!out.exists());
+
+    // A graph that does not use it: `ok`, and exit 1 with the reason and why it fails.
+    let o = atelier(&["check", "graphs/framework.ron"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("ok: graphs/framework.ron"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let e = stderr(&o);
+    assert!(e.contains(&format!("error: {reason}")), "{e}");
+    assert!(
+        e.contains("error: check: 1 of 1 graph(s) ok; the project has 1 node kind problem(s) (kinds `posterize`): `atelier check` validates every node kind and shader of the project, used by these graphs or not, and exits 1 until they load"),
+        "{e}"
+    );
+    // Rendering that graph still works: one broken kind stops only the graphs using it.
+    let o = atelier(
+        &[
+            "render",
+            "graphs/framework.ron",
+            "--size",
+            "16x16",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn adapter_problems_say_what_to_install_or_choose() {
+    let root = common::root();
+    let out = std::env::temp_dir().join(format!("atelier-adapter-{}.png", std::process::id()));
+    let render = |env: &[(&str, &str)]| {
+        Command::new(env!("CARGO_BIN_EXE_atelier"))
+            .args([
+                "render",
+                "graphs/framework.ron",
+                "--size",
+                "16x16",
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .current_dir(&root)
+            .envs(env.iter().copied())
+            .output()
+            .expect("run atelier")
+    };
+    // A name that matches nothing is refused, listing what there is.
+    let o = render(&[("WGPU_ADAPTER_NAME", "no-such-gpu")]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("WGPU_ADAPTER_NAME=`no-such-gpu` matches no adapter"),
+        "{e}"
+    );
+    assert!(e.contains("available: ") && e.contains("llvmpipe"), "{e}");
+    // Matching ignores case and takes a part of the name.
+    let o = render(&[("WGPU_ADAPTER_NAME", "LLVMPIPE")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("on llvmpipe"), "{}", stderr(&o));
+    // No Vulkan driver at all (the loader finds no ICD): what to install, not a pipeline error.
+    let o = render(&[
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("error: no Vulkan adapter: install mesa-vulkan-drivers"),
+        "{e}"
+    );
+    assert!(!e.contains("cannot build the pipeline"), "{e}");
+    let _ = std::fs::remove_file(&out);
+}

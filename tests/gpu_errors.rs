@@ -62,3 +62,47 @@ fn a_lost_device_is_reported_and_recreated() {
     );
     assert_eq!(before, after, "the new device renders the same image");
 }
+
+#[test]
+fn adapter_choice_wants_vulkan_and_an_exact_name_match() {
+    use atelier::gpu::{GpuError, choose_adapter};
+    use wgpu::{AdapterInfo, Backend, DeviceType, PowerPreference};
+    let adapter = |name: &str, device_type, backend| AdapterInfo {
+        name: name.to_string(),
+        ..AdapterInfo::new(device_type, backend)
+    };
+    let gl = adapter(
+        "llvmpipe (LLVM 15.0.6, 256 bits)",
+        DeviceType::Cpu,
+        Backend::Gl,
+    );
+    let lavapipe = adapter(
+        "llvmpipe (LLVM 15.0.6, 256 bits)",
+        DeviceType::Cpu,
+        Backend::Vulkan,
+    );
+    let gpu = adapter("NVIDIA H100", DeviceType::DiscreteGpu, Backend::Vulkan);
+    let all = [gl.clone(), lavapipe.clone(), gpu.clone()];
+    let high = PowerPreference::HighPerformance;
+    // Unnamed: the GPU before the CPU driver, never GL.
+    assert_eq!(choose_adapter(&all, None, high).unwrap(), 2);
+    // Named: the Vulkan adapter among those whose name matches, ignoring case.
+    assert_eq!(choose_adapter(&all, Some("LLVMpipe"), high).unwrap(), 1);
+    assert_eq!(choose_adapter(&all, Some("h100"), high).unwrap(), 2);
+    // GL only, or nothing: what to install.
+    for adapters in [&[gl.clone()][..], &[]] {
+        let e = choose_adapter(adapters, None, high).unwrap_err();
+        assert!(matches!(e, GpuError::NoVulkan { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("no Vulkan adapter: install mesa-vulkan-drivers"),
+            "{e}"
+        );
+    }
+    // A name that matches nothing is an error naming what there is.
+    let e = choose_adapter(&all, Some("radeon"), high).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "WGPU_ADAPTER_NAME=`radeon` matches no adapter (it is matched against a part of the name, ignoring case); available: llvmpipe (LLVM 15.0.6, 256 bits) (Gl, Cpu), llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu), NVIDIA H100 (Vulkan, DiscreteGpu)"
+    );
+}

@@ -14,6 +14,11 @@ const ALBEDO: [f64; 3] = [0.6, 0.3, 0.15];
 /// Thesis eqs. 4.1–4.8 in f64, in the order the scene pass applies them (see
 /// shaders/lib/painterly.wgsl): cangiante, dilution, diffuse control, shade.
 fn reference(ndotl: f64, p: &Value) -> [f64; 3] {
+    reference_with(ALBEDO, ndotl, p)
+}
+
+/// [`reference`] for a base colour C.
+fn reference_with(albedo: [f64; 3], ndotl: f64, p: &Value) -> [f64; 3] {
     let get = |k: &str, d: f64| p.get(k).and_then(Value::as_f64).unwrap_or(d);
     let col = |k: &str, d: [f64; 3]| {
         p.get(k)
@@ -54,7 +59,7 @@ fn reference(ndotl: f64, p: &Value) -> [f64; 3] {
     let big_d = df * (light - 1.0) + 1.0; // 4.1
     let mut out = [0.0; 3];
     for i in 0..3 {
-        let cc = ALBEDO[i] + ca * c; // 4.7
+        let cc = albedo[i] + ca * c; // 4.7
         let cdil = d * da * (paper[i] - cc) + cc; // 4.8
         out[i] = if over {
             big_d * (cdil - shade[i]) + shade[i] // 4.2
@@ -548,5 +553,329 @@ fn a_specular_map_naming_a_missing_texture_is_a_warning() {
             .any(|w| w.contains("`specular_map` names texture 7")),
         "{:?}",
         scene.warnings
+    );
+}
+
+// ---- Material overrides of a style (scene parameters) ----------------------------------
+
+/// The default key light's direction in view space (towards the light), as the scene pass
+/// places it without KHR lights.
+fn key_light() -> [f64; 3] {
+    let l = [-0.45f64, 0.75, 0.5];
+    let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+    [l[0] / len, l[1] / len, l[2] / len]
+}
+
+/// The sphere study with material `extras` and the style's overrides (scene parameters) on
+/// top, without ambient or cast shadows; returns the colour, normals, specular and diffuse
+/// targets.
+fn render_overridden(
+    renderer: &mut Renderer,
+    dir: &std::path::Path,
+    extras: &Value,
+    overrides: &[(&str, ParamValue)],
+) -> [Vec<f32>; 4] {
+    let text = atelier::scene::generate::sphere_study_gltf(
+        extras,
+        [ALBEDO[0] as f32, ALBEDO[1] as f32, ALBEDO[2] as f32, 1.0],
+    );
+    let mut params = vec![
+        ("ambient", ParamValue::Number(0.0)),
+        ("shadows", ParamValue::Bool(false)),
+    ];
+    params.extend(overrides.iter().cloned());
+    let (images, _) = common::render_study(
+        renderer,
+        dir,
+        &text,
+        &params,
+        SIZE,
+        &[
+            "scene.color",
+            "scene.normals",
+            "scene.specular",
+            "scene.diffuse",
+        ],
+    );
+    images.try_into().unwrap()
+}
+
+/// An override's effect on one value as docs/material.md states it: the object's own value
+/// moved towards the style's by the mix.
+fn blend(own: f64, style: f64, mix: f64) -> f64 {
+    own + (style - own) * mix
+}
+
+#[test]
+fn style_material_overrides_change_every_object_as_the_thesis_equations_say() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let light = key_light();
+    // The object's own material.
+    let own = json!({"specular_model": "none", "diffuse_factor": 0.8, "shade_wrap": 0.2,
+        "shade_color": [0.5, 0.1, 0.0], "cangiante": 0.1, "dilute": 0.2,
+        "paper_color": [0.95, 0.9, 0.8]});
+    let num = |x: f64| ParamValue::Number(x);
+    let rgb = |c: [f64; 3]| ParamValue::Vector(c.to_vec());
+    let with = |edits: &[(&str, Value)]| {
+        let mut m = own.clone();
+        for (k, v) in edits {
+            m[*k] = v.clone();
+        }
+        m
+    };
+    let tint = [0.2, 0.5, 1.0];
+    // (overrides, the material every object should end up with, its base colour).
+    type Case<'a> = (Vec<(&'a str, ParamValue)>, Value, [f64; 3]);
+    let cases: Vec<Case> = vec![
+        (
+            vec![
+                ("diffuse_factor", num(0.2)),
+                ("diffuse_factor_mix", num(1.0)),
+            ],
+            with(&[("diffuse_factor", json!(0.2))]),
+            ALBEDO,
+        ),
+        (
+            vec![
+                ("diffuse_factor", num(0.2)),
+                ("diffuse_factor_mix", num(0.5)),
+            ],
+            with(&[("diffuse_factor", json!(blend(0.8, 0.2, 0.5)))]),
+            ALBEDO,
+        ),
+        (
+            vec![("tint", rgb(tint)), ("tint_mix", num(0.75))],
+            own.clone(),
+            [0, 1, 2].map(|i| ALBEDO[i] * ((1.0 - 0.75) + 0.75 * tint[i])),
+        ),
+        (
+            vec![
+                ("shade_wrap", num(0.7)),
+                ("shade_wrap_mix", num(1.0)),
+                ("shade_color", rgb([0.1, 0.2, 0.7])),
+                ("shade_color_mix", num(1.0)),
+            ],
+            with(&[
+                ("shade_wrap", json!(0.7)),
+                ("shade_color", json!([0.1, 0.2, 0.7])),
+            ]),
+            ALBEDO,
+        ),
+        (
+            vec![
+                ("shade_color", rgb([0.0, 0.0, 1.0])),
+                ("shade_color_mix", num(0.5)),
+            ],
+            with(&[(
+                "shade_color",
+                json!([
+                    blend(0.5, 0.0, 0.5),
+                    blend(0.1, 0.0, 0.5),
+                    blend(0.0, 1.0, 0.5)
+                ]),
+            )]),
+            ALBEDO,
+        ),
+        (
+            vec![
+                ("cangiante", num(0.5)),
+                ("cangiante_mix", num(1.0)),
+                ("dilute", num(0.9)),
+                ("dilute_mix", num(0.5)),
+            ],
+            with(&[
+                ("cangiante", json!(0.5)),
+                ("dilute", json!(blend(0.2, 0.9, 0.5))),
+            ]),
+            ALBEDO,
+        ),
+        // MNPR's charcoal material as a style: black tint, diffuse factor 0.8765.
+        (
+            vec![
+                ("tint", rgb([0.0; 3])),
+                ("tint_mix", num(1.0)),
+                ("diffuse_factor", num(0.8765)),
+                ("diffuse_factor_mix", num(1.0)),
+            ],
+            with(&[("diffuse_factor", json!(0.8765))]),
+            [0.0; 3],
+        ),
+    ];
+    for (overrides, material, albedo) in &cases {
+        let [color, normals, specular, diffuse] =
+            render_overridden(&mut renderer, dir.path(), &own, overrides);
+        let df = material["diffuse_factor"].as_f64().unwrap();
+        let mut compared = 0;
+        for px in 0..(SIZE * SIZE) as usize {
+            if specular[px * 4 + 3] < 0.5 {
+                continue;
+            }
+            let n = [0, 1, 2].map(|c| f64::from(normals[px * 4 + c]));
+            let ndotl = n[0] * light[0] + n[1] * light[1] + n[2] * light[2];
+            let expected = reference_with(*albedo, ndotl, material);
+            // The normals target is f16: allow for its rounding where the result is steep in N·L.
+            let e = 3e-3;
+            let (lo, hi) = (
+                reference_with(*albedo, ndotl - e, material),
+                reference_with(*albedo, ndotl + e, material),
+            );
+            for c in 0..3 {
+                let got = f64::from(color[px * 4 + c]);
+                let tol = 2e-3 + 2e-3 * expected[c].abs() + (hi[c] - lo[c]).abs() / 2.0;
+                assert!(
+                    (got - expected[c]).abs() <= tol,
+                    "{overrides:?}: pixel {px} channel {c}: N·L {ndotl:.4}, GPU {got:.5}, f64 {:.5} (tolerance {tol:.5})",
+                    expected[c]
+                );
+            }
+            // The diffuse target is D of eq. 4.1 with the overridden d_f (key light 1, no ambient).
+            let d = df * (ndotl.max(0.0) - 1.0) + 1.0;
+            let got = f64::from(diffuse[px * 4]);
+            assert!(
+                (got - d).abs() <= 2e-3 + df * e,
+                "{overrides:?}: pixel {px}: D {got:.5}, eq. 4.1 {d:.5}"
+            );
+            compared += 1;
+        }
+        assert!(
+            compared > 500,
+            "{overrides:?}: only {compared} pixels compared"
+        );
+    }
+}
+
+#[test]
+fn the_specular_transparency_override_fades_every_highlight() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let shiny =
+        json!({"specular_model": "blinn", "specular_roll_off": 0.3, "specular_transparency": 0.0});
+    let num = |x: f64| ParamValue::Number(x);
+    let [_, _, full, _] = render_overridden(&mut renderer, dir.path(), &shiny, &[]);
+    let peak = (0..(SIZE * SIZE) as usize)
+        .map(|p| full[p * 4])
+        .fold(0.0f32, f32::max);
+    assert!(peak > 0.5, "the study has a highlight ({peak})");
+    for (transparency, mix) in [(1.0, 1.0), (1.0, 0.5), (0.6, 0.5)] {
+        let [_, _, faded, _] = render_overridden(
+            &mut renderer,
+            dir.path(),
+            &shiny,
+            &[
+                ("specular_transparency", num(transparency)),
+                ("specular_transparency_mix", num(mix)),
+            ],
+        );
+        // Highlight × (1 − transparency), the transparency blended from the object's 0.
+        let keep = 1.0 - blend(0.0, transparency, mix);
+        for p in 0..(SIZE * SIZE) as usize {
+            for c in 0..3 {
+                let (got, want) = (
+                    f64::from(faded[p * 4 + c]),
+                    f64::from(full[p * 4 + c]) * keep,
+                );
+                assert!(
+                    (got - want).abs() <= 1e-3 + 2e-3 * want,
+                    "transparency {transparency} mix {mix}: pixel {p}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn default_overrides_leave_every_pixel_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let own = json!({"specular_model": "blinn", "specular_roll_off": 0.3, "diffuse_factor": 0.6,
+        "shade_wrap": 0.4, "shade_color": [0.3, 0.06, 0.12], "cangiante": 0.2, "dilute": 0.5,
+        "specular_transparency": 0.2});
+    let num = |x: f64| ParamValue::Number(x);
+    let rgb = |c: [f64; 3]| ParamValue::Vector(c.to_vec());
+    let authored = render_overridden(&mut renderer, dir.path(), &own, &[]);
+    // Every override value far from the object's, every mix at its default 0.
+    let unmixed = render_overridden(
+        &mut renderer,
+        dir.path(),
+        &own,
+        &[
+            ("tint", rgb([0.1, 0.9, 0.3])),
+            ("diffuse_factor", num(0.05)),
+            ("shade_wrap", num(1.0)),
+            ("shade_color", rgb([1.0, 0.0, 1.0])),
+            ("cangiante", num(1.0)),
+            ("dilute", num(1.0)),
+            ("specular_transparency", num(0.0)),
+        ],
+    );
+    for (target, (a, b)) in ["color", "normals", "specular", "diffuse"]
+        .iter()
+        .zip(authored.iter().zip(&unmixed))
+    {
+        let differing = a
+            .iter()
+            .zip(b)
+            .filter(|(x, y)| x.to_bits() != y.to_bits())
+            .count();
+        assert_eq!(
+            differing, 0,
+            "scene.{target}: {differing} values changed with every mix 0"
+        );
+    }
+    // The same overrides mixed in do change the picture (the comparison can fail).
+    let mixed = render_overridden(
+        &mut renderer,
+        dir.path(),
+        &own,
+        &[("tint", rgb([0.1, 0.9, 0.3])), ("tint_mix", num(1.0))],
+    );
+    assert!(
+        authored[0]
+            .iter()
+            .zip(&mixed[0])
+            .any(|(x, y)| (x - y).abs() > 0.05)
+    );
+}
+
+#[test]
+fn check_plan_lists_the_material_overrides_in_use() {
+    let project = common::project();
+    let mut loaded = project.load_graph("graphs/framework.ron").unwrap();
+    let request = atelier::compile::Request {
+        width: 64,
+        height: 64,
+        ..Default::default()
+    };
+    let plan = atelier::compile::compile(&loaded.graph, &project.registry, &request).unwrap();
+    assert!(plan.material_overrides.is_empty());
+    assert!(
+        plan.describe()
+            .contains("material overrides of `scene`: none (every object as authored)"),
+        "{}",
+        plan.describe()
+    );
+    let scene = loaded.graph.nodes.get_mut("scene").unwrap();
+    for (k, v) in [
+        ("tint", ParamValue::Vector(vec![0.0, 0.0, 0.0])),
+        ("tint_mix", ParamValue::Number(1.0)),
+        ("diffuse_factor", ParamValue::Number(0.9)),
+        // A value without a mix changes nothing and is not listed.
+        ("shade_wrap", ParamValue::Number(0.5)),
+    ] {
+        scene.params.insert(k.to_string(), v);
+    }
+    let plan = atelier::compile::compile(&loaded.graph, &project.registry, &request).unwrap();
+    let listed: Vec<&str> = plan
+        .material_overrides
+        .iter()
+        .map(|o| o.param.as_str())
+        .collect();
+    assert_eq!(listed, ["tint"]);
+    assert!(
+        plan.describe()
+            .contains("material overrides of `scene`: tint = (0, 0, 0) × mix 1"),
+        "{}",
+        plan.describe()
     );
 }

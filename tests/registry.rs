@@ -217,3 +217,293 @@ fn missing_shader_and_bad_default_are_descriptor_errors() {
     );
     assert!(errors.iter().any(|e| e.starts_with("nodes/util/escape.ron: shader path `../../etc/passwd` escapes")), "{errors:#?}");
 }
+
+/// The first shader diagnostic of a project, as a value.
+fn shader_diagnostic(dir: &Path) -> atelier::registry::ShaderDiagnostic {
+    Registry::load(dir)
+        .errors
+        .iter()
+        .find_map(|e| match e {
+            RegistryError::Shader(d) => Some(d.clone()),
+            _ => None,
+        })
+        .expect("a shader diagnostic")
+}
+
+#[test]
+fn wrong_return_type_names_both_types_at_the_return_statement() {
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
+    // The returned value is computed on the `let` line (9); the mistake is the `return` (10).
+    let shader = SHADER.replace(
+        "    return textureLoad(color, vec2<i32>(pos.xy), 0) * params.amount;",
+        "    let c = textureLoad(color, vec2<i32>(pos.xy), 0).rgb * params.amount;\n    return c;",
+    );
+    write(dir.path(), "shaders/util/tint.wgsl", &shader);
+    let diag = shader_diagnostic(dir.path());
+    assert_eq!(diag.file, "shaders/util/tint.wgsl");
+    assert_eq!(diag.line, Some(10), "{diag}");
+    assert_eq!(diag.col, Some(5), "{diag}");
+    assert_eq!(diag.source_line.as_deref(), Some("    return c;"), "{diag}");
+    assert_eq!(
+        diag.message,
+        "`return` gives vec3<f32>, but `fs_main` is declared to return vec4<f32>; a colour output is four channels: return `vec4<f32>(rgb, 1.0)` or keep an input's alpha"
+    );
+}
+
+#[test]
+fn wrong_return_type_in_a_helper_names_imported_types_as_written() {
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
+    // A helper returning the imported `Frame` struct where it declares a vec4: the type is
+    // named as the author wrote it, not with naga_oil's module decoration.
+    let shader = format!(
+        "#import atelier::frame::frame\n\nfn gain() -> vec4<f32> {{\n    return frame;\n}}\n{}",
+        SHADER.replace("* params.amount;", "* params.amount * gain();")
+    );
+    write(dir.path(), "shaders/util/tint.wgsl", &shader);
+    let diag = shader_diagnostic(dir.path());
+    assert_eq!(diag.line, Some(4), "{diag}");
+    assert_eq!(
+        diag.message,
+        "`return` gives Frame, but `gain` is declared to return vec4<f32>"
+    );
+}
+
+#[test]
+fn conflicting_bindings_are_named_with_their_numbers() {
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
+    write(
+        dir.path(),
+        "shaders/util/tint.wgsl",
+        &SHADER.replace("@binding(1) var color", "@binding(0) var color"),
+    );
+    let diag = shader_diagnostic(dir.path());
+    assert_eq!(diag.line, Some(5), "{diag}");
+    assert_eq!(
+        diag.message,
+        "`params` and `color` both use @group(0) @binding(0), and entry point `fs_main` reads both; give each resource its own binding number (@binding(1) is free)"
+    );
+    assert!(!diag.message.contains('['), "{diag}");
+}
+
+#[test]
+fn misspelled_import_is_reported_at_the_import_line() {
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
+    let shader = format!(
+        "#import atelier::color::lumaa\n{}",
+        SHADER.replace("* params.amount;", "* lumaa(vec3<f32>(params.amount));")
+    );
+    write(dir.path(), "shaders/util/tint.wgsl", &shader);
+    let diag = shader_diagnostic(dir.path());
+    assert_eq!((diag.line, diag.col), (Some(1), Some(25)), "{diag}");
+    assert_eq!(
+        diag.message,
+        "import `atelier::color::lumaa`: module `atelier::color` (shaders/lib/color.wgsl) declares no `lumaa`; it has `luma`, `linear_to_srgb`, `srgb_to_linear`"
+    );
+
+    // In a braced list, the column is the misspelled item's.
+    let braced = "#import atelier::sampling::{load_uv, sample_bilinearr}\n";
+    write(
+        dir.path(),
+        "shaders/util/tint.wgsl",
+        &format!("{braced}{SHADER}"),
+    );
+    let diag = shader_diagnostic(dir.path());
+    let col = braced.find("sample_bilinearr").unwrap() + 1;
+    assert_eq!((diag.line, diag.col), (Some(1), Some(col)), "{diag}");
+    assert!(
+        diag.message.contains("declares no `sample_bilinearr`"),
+        "{diag}"
+    );
+
+    // Correct imports of every form load.
+    let good = "#import atelier::sampling::{load_uv, sample_bilinear as bilinear}\n#import atelier::frame::frame\n";
+    write(
+        dir.path(),
+        "shaders/util/tint.wgsl",
+        &format!("{good}{SHADER}"),
+    );
+    let registry = Registry::load(dir.path());
+    assert!(registry.errors.is_empty(), "{:?}", registry.errors);
+}
+
+#[test]
+fn graph_using_a_kind_that_failed_to_load_says_why() {
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
+    write(
+        dir.path(),
+        "shaders/util/tint.wgsl",
+        &SHADER.replace("* params.amount;", "* params.amount"),
+    );
+    let registry = Registry::load(dir.path());
+    assert_eq!(registry.failed_kinds(), vec!["tint"]);
+    let graph = common::graph(
+        r#"Graph(format: 1, nodes: {"c": (kind: "constant"), "t": (kind: "tint"), "out": (kind: "output")}, links: [("c.color", "t.color"), ("t.color", "out.color")])"#,
+    );
+    let errors = atelier::compile::compile(&graph, &registry, &Default::default())
+        .expect_err("the graph uses a kind that did not load")
+        .to_string();
+    assert!(
+        errors.starts_with("node `t`: kind `tint` failed to load: shaders/util/tint.wgsl:10:"),
+        "{errors}"
+    );
+    // A kind nobody declares is still unknown.
+    let graph = common::graph(
+        r#"Graph(format: 1, nodes: {"c": (kind: "constant"), "t": (kind: "tintt"), "out": (kind: "output")}, links: [("c.color", "t.color"), ("t.color", "out.color")])"#,
+    );
+    let errors = atelier::compile::compile(&graph, &registry, &Default::default())
+        .expect_err("unknown kind")
+        .to_string();
+    assert!(
+        errors.contains("node `t`: unknown node kind `tintt`"),
+        "{errors}"
+    );
+}
+
+/// The files docs/authoring.md shows whole: every code block right after a line that is only a
+/// path in backticks and a colon (`nodes/studio/monochrome.ron`:).
+fn guide_files() -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(common::root().join("docs/authoring.md")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut files = Vec::new();
+    let mut i = 0;
+    while i < lines.len() {
+        let caption = lines[i].trim();
+        let path = caption
+            .strip_prefix('`')
+            .and_then(|c| c.strip_suffix("`:"))
+            .filter(|p| !p.contains('`'));
+        let fence = (i + 1..lines.len()).find(|&j| !lines[j].trim().is_empty());
+        if let (Some(path), Some(open)) = (path, fence)
+            && lines[open].starts_with("```")
+        {
+            let close = (open + 1..lines.len())
+                .find(|&k| lines[k].starts_with("```"))
+                .expect("a closed code block");
+            let body: String = lines[open + 1..close]
+                .iter()
+                .map(|l| format!("{l}\n"))
+                .collect();
+            files.push((path.to_string(), body));
+            i = close;
+        }
+        i += 1;
+    }
+    files
+}
+
+/// MNPR's luminance, as docs/authoring.md states it.
+fn luma(c: [f64; 3]) -> f64 {
+    0.241 * c[0] + 0.691 * c[1] + 0.068 * c[2]
+}
+
+#[test]
+fn authoring_guide_examples_load_and_render() {
+    use atelier::project::{LoadedGraph, Project};
+    use atelier::render::{RenderRequest, Renderer};
+
+    let files = guide_files();
+    let mut paths: Vec<&str> = files.iter().map(|(p, _)| p.as_str()).collect();
+    paths.sort_unstable();
+    assert_eq!(
+        paths,
+        [
+            "graphs/monochrome_study.ron",
+            "nodes/studio/difference.ron",
+            "nodes/studio/monochrome.ron",
+            "shaders/studio/difference.wgsl",
+            "shaders/studio/monochrome.wgsl",
+        ],
+        "the guide's complete files"
+    );
+    for (path, body) in &files {
+        assert!(
+            !body.contains("...") && !body.contains('…'),
+            "{path} in the guide elides part of the file"
+        );
+    }
+    let dir = common::temp_project();
+    for (path, body) in &files {
+        write(dir.path(), path, body);
+    }
+    let project = Project::open(dir.path()).unwrap();
+    assert!(
+        project.registry.errors.is_empty(),
+        "{:?}",
+        project.registry.errors
+    );
+    for kind in ["monochrome", "difference"] {
+        let k = project.registry.get(kind).expect("the guide's kind loads");
+        assert_eq!(k.desc.category, atelier::registry::Category::Util);
+    }
+
+    // Known inputs through both kinds, against the formulas the guide states.
+    let color = [0.8, 0.4, 0.2];
+    let ink = [1.0, 0.5, 0.25];
+    let (amount, gain) = (0.75, 2.0);
+    let graph = common::graph(&format!(
+        r#"Graph(format: 1, nodes: {{
+            "c": (kind: "constant", params: {{"value": [{}, {}, {}, 1.0]}}),
+            "mono": (kind: "monochrome", params: {{"ink": [{}, {}, {}, 1.0], "amount": {amount}}}),
+            "diff": (kind: "difference", params: {{"gain": {gain}}}),
+            "out": (kind: "output"),
+        }}, links: [("c.color", "mono.color"), ("c.color", "diff.a"), ("mono.color", "diff.b"), ("diff.color", "out.color")])"#,
+        color[0], color[1], color[2], ink[0], ink[1], ink[2]
+    ));
+    let loaded = LoadedGraph {
+        graph,
+        path: dir.path().join("graphs/check.ron"),
+    };
+    let y = luma(color);
+    let mono: Vec<f64> = (0..3)
+        .map(|i| color[i] * (1.0 - amount) + y * ink[i] * amount)
+        .collect();
+    let difference: Vec<f64> = (0..3).map(|i| (color[i] - mono[i]).abs() * gain).collect();
+    let mut renderer = Renderer::new_headless().unwrap();
+    for (target, expected) in [
+        (Some("mono.color"), [mono[0], mono[1], mono[2], 1.0]),
+        (None, [difference[0], difference[1], difference[2], 1.0]),
+    ] {
+        let request = RenderRequest {
+            width: 8,
+            height: 8,
+            target: target.map(|t| atelier::graph::SocketRef::parse(t).unwrap()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &loaded, &request).unwrap();
+        for px in r.image.data.chunks(4) {
+            for (got, want) in px.iter().zip(expected) {
+                // Rgba16Float: 2^-11 relative, plus rounding near zero.
+                let tolerance = 1e-3 + want.abs() * 1e-3;
+                assert!(
+                    (f64::from(*got) - want).abs() <= tolerance,
+                    "{target:?}: {px:?}, expected {expected:?}"
+                );
+            }
+        }
+    }
+
+    // The guide's own graph renders its output and the difference it offers to look at.
+    let study = project
+        .load_graph(dir.path().join("graphs/monochrome_study.ron"))
+        .unwrap();
+    for target in [None, Some("changes.color")] {
+        let request = RenderRequest {
+            width: 64,
+            height: 36,
+            tier: atelier::compile::Tier::Draft,
+            target: target.map(|t| atelier::graph::SocketRef::parse(t).unwrap()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &study, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0);
+        assert!(
+            r.image.data.chunks(4).any(|p| p[0] > 0.01),
+            "{target:?} renders something"
+        );
+    }
+}

@@ -45,7 +45,8 @@ fn pigment_density_is_equation_5_1() {
                     c[i].powf(d_fx + 1.0)
                 } else {
                     let d = (d_fx + 1.0).max(0.0);
-                    d * (c[i].max(1e-6).powf(d) - paper[i]) + paper[i]
+                    // f64's powf has the exact limits: 0^d = 0 for d > 0, 0^0 = 1.
+                    d * (c[i].powf(d) - paper[i]) + paper[i]
                 };
                 close(
                     p[i],
@@ -168,6 +169,114 @@ fn pigment_application_is_equations_5_3_to_5_5() {
         dry > 20 && granulated > 20,
         "both cases covered: {dry} dry, {granulated} granulated"
     );
+}
+
+#[test]
+fn pigment_density_keeps_pure_black_black_at_small_densities() {
+    // Pure black under densities just above bare paper (d = 1 + d_fx in (0, 0.3]): eq. 5.1
+    // gives 0^d = 0, so the pixel is the paper colour times the fade factor d exactly. A base
+    // kept off zero (1e-6) brightened it by (1e-6)^d, 0.027 at d = 0.07.
+    let dir = tempfile::tempdir().unwrap();
+    let black = |_x: u32, _y: u32| [0.0, 0.0, 0.0, 1.0];
+    let ctrl = |x: u32, _y: u32| [0.0, 0.0, -1.0 + 0.3 * (x + 1) as f32 / W as f32, 0.0];
+    exr(dir.path(), "c", W, 2, black);
+    exr(dir.path(), "ctrl", W, 2, ctrl);
+    let img = render(
+        dir.path(),
+        &["c", "ctrl"],
+        r#""k": (kind: "pigment_density", params: {"substrate_color": [0.0, 0.0, 0.0]})"#,
+        r#"("c.color", "k.color"), ("ctrl_data.control", "k.pigment_ctrl")"#,
+        "k.color",
+        (W, 2),
+    );
+    for x in 0..W {
+        let p = img.pixel(x, 0);
+        for (i, v) in p.iter().take(3).enumerate() {
+            assert!(
+                v.abs() <= 1e-4,
+                "black stays black at d = {:.3}: channel {i} is {v}",
+                1.0 + input(&ctrl, x, 0)[2]
+            );
+        }
+    }
+}
+
+#[test]
+fn substrate_lighting_without_shading_still_makes_the_painting_opaque() {
+    // shading 0 leaves the colour alone (eq. 5.6 with d_s = 0), but `opaque` still promises
+    // alpha 1: the pass may not be skipped as an identity while it is on.
+    let dir = tempfile::tempdir().unwrap();
+    let coverage = |x: u32, _y: u32| [0.4, 0.5, 0.6, (x % 3) as f32 / 2.0];
+    let paper = |_x: u32, _y: u32| [0.7, 0.3, 0.5, 0.0];
+    exr(dir.path(), "c", W, H, coverage);
+    exr(dir.path(), "paper", W, H, paper);
+    for (opaque, what) in [(true, "opaque"), (false, "coverage kept")] {
+        let img = render(
+            dir.path(),
+            &["c", "paper"],
+            &format!(
+                r#""k": (kind: "substrate_lighting", params: {{"shading": 0.0, "opaque": {opaque}}})"#
+            ),
+            r#"("c.color", "k.color"), ("paper_data.substrate", "k.substrate")"#,
+            "k.color",
+            (W, H),
+        );
+        for y in 0..H {
+            for x in 0..W {
+                let c = input(&coverage, x, y);
+                let p = img.pixel(x, y);
+                for i in 0..3 {
+                    close(p[i], c[i], &format!("{what}: colour at ({x}, {y})"));
+                }
+                let alpha = if opaque { 1.0 } else { c[3] };
+                close(p[3], alpha, &format!("{what}: alpha at ({x}, {y})"));
+            }
+        }
+    }
+}
+
+#[test]
+fn granulation_never_brightens_on_paper_above_height_one() {
+    // Roughness above 1 scales paper heights past 1. Eq. 5.5's factor (1 - h) must not turn
+    // negative there: granulation only concentrates pigment (C^d with d >= 1 darkens).
+    let dir = tempfile::tempdir().unwrap();
+    let paper = |x: u32, _y: u32| [0.5, 0.5, 0.6 + 1.4 * x as f32 / (W - 1) as f32, 0.0];
+    exr(dir.path(), "c", W, H, colour_ramp);
+    exr(dir.path(), "paper", W, H, paper);
+    let img = render(
+        dir.path(),
+        &["c", "paper"],
+        r#""k": (kind: "pigment_application", params: {"pigment_density": 5.0, "substrate_color": [1.0, 1.0, 1.0]})"#,
+        r#"("c.color", "k.color"), ("paper_data.substrate", "k.substrate")"#,
+        "k.color",
+        (W, H),
+    );
+    let mut above_one = 0;
+    for y in 0..H {
+        for x in 0..W {
+            let c = input(&colour_ramp, x, y);
+            let h = input(&paper, x, y)[2];
+            let p = img.pixel(x, y);
+            for i in 0..3 {
+                assert!(
+                    f64::from(p[i]) <= c[i] + 3e-3,
+                    "granulation brightened ({x}, {y}) channel {i} at height {h:.2}: {} > {}",
+                    p[i],
+                    c[i]
+                );
+                if h > 1.0 {
+                    // Eq. 5.5 with (1 - h) floored at 0: d = 1, the colour is unchanged.
+                    close(
+                        p[i],
+                        c[i],
+                        &format!("peak above 1 at ({x}, {y}) channel {i}"),
+                    );
+                }
+            }
+            above_one += usize::from(h > 1.0);
+        }
+    }
+    assert!(above_one > 100, "{above_one} pixels above height 1");
 }
 
 #[test]
@@ -419,19 +528,98 @@ fn a_bleeding_foreground_bleeds_into_and_from_an_unbled_background() {
     }
 }
 
+/// Two washes side by side: yellow left of `boundary`, blue from it on.
+fn yellow_meets_blue(x: u32, boundary: f32) -> [f32; 4] {
+    if (x as f32) < boundary {
+        [0.9, 0.8, 0.05, 1.0]
+    } else {
+        [0.05, 0.1, 0.8, 1.0]
+    }
+}
+
+#[test]
+fn gap_width_is_the_art_directed_p_in_pixels_as_algorithm_1_states() {
+    // Algorithm 1 (thesis 5.2): p in [-m, m] is the gap's width in pixels; the walk across
+    // the edge stops when |p| < i. Yellow meets blue at x = 16; the direct edge (r) is the two
+    // boundary pixels, the extended edge (b) a triangle m = 6 pixels wide either side. Row k
+    // asks for a gap of k pixels (edge control b = -k / m).
+    let dir = tempfile::tempdir().unwrap();
+    let (w, m) = (32u32, 6u32);
+    let rows = m;
+    let boundary = 16.0f32;
+    let colour = move |x: u32, _y: u32| yellow_meets_blue(x, boundary);
+    let edges = move |x: u32, _y: u32| {
+        let d = (x as f32 + 0.5 - boundary).abs();
+        let direct = if d < 1.0 { 1.0 } else { 0.0 };
+        [direct, 0.0, (1.0 - d / m as f32).max(0.0), 0.0]
+    };
+    // A little over k pixels: the control is stored in f16, where k / 6 rounds below k.
+    let ctrl = move |_x: u32, y: u32| [0.0, 0.0, -((y + 1) as f32 + 0.05) / m as f32, 0.0];
+    exr(dir.path(), "c", w, rows, colour);
+    exr(dir.path(), "e", w, rows, edges);
+    exr(dir.path(), "ctrl", w, rows, ctrl);
+    let img = render(
+        dir.path(),
+        &["c", "e", "ctrl"],
+        r#""k": (kind: "gaps_overlaps", params: {"width": 6, "substrate_color": [1.0, 1.0, 1.0]})"#,
+        r#"("c.color", "k.color"), ("e_data.edges", "k.edges"), ("ctrl_data.control", "k.edge_ctrl")"#,
+        "k.color",
+        (w, rows),
+    );
+    // The thesis' pseudo-code, line by line, on the same inputs.
+    let gap_expected = |x: u32, y: u32| -> bool {
+        let e = input(&edges, x, y);
+        let p = input(&ctrl, x, y)[2] * f64::from(m);
+        if e[2] <= 0.2 || p.abs() <= 0.1 {
+            return false;
+        }
+        if e[0] > 0.7 {
+            return true;
+        }
+        // The gradient of the extended edge points at the boundary.
+        let step: i64 = if (x as f32) < boundary { 1 } else { -1 };
+        let here = input(&colour, x, y);
+        for i in 1..=i64::from(m) {
+            if p.abs() < i as f64 {
+                break;
+            }
+            let xn = (i64::from(x) + i * step).clamp(0, i64::from(w) - 1) as u32;
+            let other = input(&colour, xn, y);
+            let diff = (0..4)
+                .map(|c| (other[c] - here[c]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if diff > 0.5 {
+                return true;
+            }
+        }
+        false
+    };
+    for y in 0..rows {
+        let mut width = 0;
+        for x in 0..w {
+            let px = img.pixel(x, y);
+            let is_gap = (0..3).all(|c| (f64::from(px[c]) - 1.0).abs() < 3e-3);
+            assert_eq!(
+                is_gap,
+                gap_expected(x, y),
+                "row {y} (p = -{}) pixel {x}: gap {is_gap}",
+                y + 1
+            );
+            width += usize::from(is_gap && x < 16);
+        }
+        // Up to where the extended edge ends (0.2 of the band: 4.8 px), the gap is |p| wide.
+        assert_eq!(width, (y as usize + 1).min(5), "gap width in row {y}");
+    }
+}
+
 #[test]
 fn gaps_and_overlaps_mix_at_overlaps_and_show_the_paper_at_gaps() {
     let dir = tempfile::tempdir().unwrap();
     let (w, h) = (32u32, 16u32);
     let boundary = 16.0f32;
     // Yellow meets blue; the edge band is a triangle three pixels wide either side.
-    let colour = move |x: u32, _y: u32| {
-        if (x as f32) < boundary {
-            [0.9, 0.8, 0.05, 1.0]
-        } else {
-            [0.05, 0.1, 0.8, 1.0]
-        }
-    };
+    let colour = move |x: u32, _y: u32| yellow_meets_blue(x, boundary);
     let edges = move |x: u32, _y: u32| {
         let d = (x as f32 + 0.5 - boundary).abs();
         [0.0, 0.0, (1.0 - d / 3.0).max(0.0), 0.0]

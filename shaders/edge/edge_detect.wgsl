@@ -3,6 +3,7 @@
 
 struct Params {
     depth_weight: f32,
+    color_threshold: f32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -45,6 +46,13 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> Outputs {
     let bound = vec4<f32>(1e4);
     gh = clamp(gh, -bound, bound);
     gv = clamp(gv, -bound, bound);
-    let e = min(sqrt(dot(gh, gh) + dot(gv, gv)), 1.0);
+    // Colour edges below the threshold are texture, not form (the thesis: edge effects are
+    // "prone to noise, especially when using photorealistic textures"): they are removed
+    // and the rest rescaled, so that depth edges and strong colour edges keep their weight.
+    let color_sq = dot(gh.rgb, gh.rgb) + dot(gv.rgb, gv.rgb);
+    let depth_sq = gh.a * gh.a + gv.a * gv.a;
+    let threshold = clamp(params.color_threshold, 0.0, 0.95);
+    let color_edge = max(sqrt(color_sq) - threshold, 0.0) / (1.0 - threshold);
+    let e = min(sqrt(color_edge * color_edge + depth_sq), 1.0);
     return Outputs(e, vec4<f32>(e, e, e, 0.0));
 }

@@ -1,11 +1,25 @@
 #import atelier::sampling::load_uv
 
-@group(0) @binding(0) var tensor: texture_2d<f32>;
+struct Params {
+    relax: f32,
+};
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var tensor: texture_2d<f32>;
+@group(0) @binding(2) var coarse: texture_2d<f32>;
 
 @fragment
 fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     // Bounded so that a huge tensor cannot overflow the squares below.
-    let t = clamp(load_uv(tensor, uv), vec4<f32>(-1e6), vec4<f32>(1e6));
+    // Relaxation: a widely smoothed tensor is added to the local one, so that where the local
+    // orientation is weak (flat colour, fine texture) the flow follows the larger form instead
+    // of wandering, while strong local structure still dominates.
+    let relax = clamp(params.relax, 0.0, 100.0);
+    let t = clamp(
+        load_uv(tensor, uv) + relax * load_uv(coarse, uv),
+        vec4<f32>(-1e6),
+        vec4<f32>(1e6),
+    );
     let e = t.x;
     let f = t.y;
     let g = t.z;

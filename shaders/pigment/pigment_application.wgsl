@@ -38,10 +38,12 @@ fn fs_main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
     // Granulation (eqs. 5.4, 5.5, 5.3 case 2): more density in bright colours and valleys.
     var d = abs(application) + D_MIN;
     d = d * (3.0 * clamp(luma(c.rgb), 0.0, 1.0) + 1.0);
-    d = 1.0 + d * params.pigment_density * (1.0 - h);
-    // The exponent stays in [0, 64]: a negative density or a height above 1 would invert
-    // the tones or raise 0 to a negative power (MNPR hazard 5).
-    d = clamp(d, 0.0, 64.0);
+    // Paper above height 1 (roughness above 1 scales heights past [0, 1]) is a peak, where
+    // granulation adds nothing: with (1 - h) < 0 the exponent would drop below 1 and brighten.
+    d = 1.0 + d * params.pigment_density * max(1.0 - h, 0.0);
+    // The exponent stays in [1, 64]: granulation only ever concentrates pigment; a negative
+    // density would otherwise invert the tones or raise 0 to a negative power (MNPR hazard 5).
+    d = clamp(d, 1.0, 64.0);
     // Values above 1 (unclamped highlights) are left alone: the power law would brighten them
     // and could overflow the 16-bit target.
     let powered = pow(clamp(abs(c.rgb), vec3<f32>(1e-6), vec3<f32>(1.0)), vec3<f32>(d));

@@ -9,6 +9,9 @@ struct Params {
     substrate_color: vec4<f32>,
     atmosphere_tint: vec4<f32>,
     atmosphere_range: vec2<f32>,
+    // auto (0) or absolute (1): the compiler has already written the range in use above.
+    depth_range_mode: u32,
+    atmosphere_range_mode: u32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;

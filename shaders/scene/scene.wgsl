@@ -29,6 +29,16 @@ struct Frame {
     shadow_from_view: mat4x4<f32>,
     // x: shadows on, y: depth bias, z: shadow-map texel size
     shadow: vec4<f32>,
+    // The style's material overrides (scene parameters, docs/material.md): each value with
+    // its mix (0: every object keeps its own). rgb: tint, a: its mix.
+    override_tint: vec4<f32>,
+    // rgb: C_s, a: its mix.
+    override_shade_color: vec4<f32>,
+    // d_f, s_w, c, d, and their mixes.
+    override_terms: vec4<f32>,
+    override_mixes: vec4<f32>,
+    // x: specular transparency, y: its mix.
+    override_specular: vec4<f32>,
 };
 
 struct LightSample {
@@ -120,6 +130,16 @@ fn key_light_visibility(view_position: vec3<f32>) -> f32 {
 // Specular weight map (red channel; white when the material has none).
 @group(1) @binding(4) var specular_texture: texture_2d<f32>;
 
+// An object's own material value moved towards the style's override by its mix. A mix of 0
+// returns the object's value untouched (not recomputed), so default overrides change no pixel.
+fn overridden(own: f32, style: f32, amount: f32) -> f32 {
+    return select(own, mix(own, style, amount), amount > 0.0);
+}
+
+fn overridden3(own: vec3<f32>, style: vec3<f32>, amount: f32) -> vec3<f32> {
+    return select(own, mix(own, style, amount), amount > 0.0);
+}
+
 // The base colour (factor × texture) and whether the fragment belongs to the surface.
 fn surface_albedo(uv: vec2<f32>) -> vec4<f32> {
     var albedo = object.base_color;
@@ -210,7 +230,10 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     let dp2 = dpdy(in.view_position);
     let duv1 = dpdx(in.uv);
     let duv2 = dpdy(in.uv);
-    let albedo = surface_albedo(in.uv);
+    let own_albedo = surface_albedo(in.uv);
+    // The style's tint multiplies the base colour: mix(C, C · tint, m) = C · ((1 − m) + m · tint).
+    // Alpha (the cut-out) is left alone.
+    let albedo = vec4<f32>(overridden3(own_albedo.rgb, own_albedo.rgb * frame.override_tint.rgb, frame.override_tint.a), own_albedo.a);
     // Scene variants: code of material features no object of the scene uses is left out
     // (naga_oil shader defs; the key shows in `atelier check --plan`).
 #ifdef NORMAL_MAP
@@ -251,13 +274,20 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
     let count = min(frame.light_count.x, 4u);
     for (var i = 0u; i < count; i = i + 1u) {
         var s = sample_light(frame.lights[i], in.view_position);
+        var visibility = 1.0;
         if (i == 0u) {
-            s.radiance = s.radiance * key_light_visibility(in.view_position);
+            visibility = key_light_visibility(in.view_position);
+            s.radiance = s.radiance * visibility;
         }
         let nl = dot(n, s.l);
         if (i == 0u) {
-            // The painterly wraps follow the key light.
-            ndotl = nl;
+            // The painterly wraps follow the key light, and a cast shadow turns a surface away
+            // from it: fully shadowed, a point facing the light at N.L reads as one facing
+            // away at -N.L. "True shadows ... do not necessarily shift toward black" (thesis
+            // 4.1): in shadow the material's shade colour (eqs. 4.3, 4.4) wraps in as on its
+            // own shaded side and the lit side's cangiante and dilution stay out. At the
+            // terminator (N.L = 0) nothing changes, so self-shadowing adds no hard band.
+            ndotl = nl - 2.0 * (1.0 - visibility) * max(nl, 0.0);
         }
         light = light + s.radiance * max(nl, 0.0);
 #ifdef SPECULAR
@@ -275,20 +305,25 @@ fn fs_surface(in: VertexOut, @builtin(front_facing) front: bool) -> Surface {
         highlights = highlights + s.radiance * spec;
 #endif
     }
-    highlights = min(highlights * specular_weight * (1.0 - clamp(object.specular_terms.x, 0.0, 1.0)), vec3<f32>(MAX_HIGHLIGHT));
+    let transparency = overridden(object.specular_terms.x, frame.override_specular.x, frame.override_specular.y);
+    highlights = min(highlights * specular_weight * (1.0 - clamp(transparency, 0.0, 1.0)), vec3<f32>(MAX_HIGHLIGHT));
 
-    let diffuse_factor = object.light_terms.x;
-    let shade = object.shade_color.rgb;
+    // The material after the style's overrides.
+    let diffuse_factor = overridden(object.light_terms.x, frame.override_terms.x, frame.override_mixes.x);
+    let shade_wrap_amount = overridden(object.light_terms.y, frame.override_terms.y, frame.override_mixes.y);
+    let cangiante_amount = overridden(object.light_terms.z, frame.override_terms.z, frame.override_mixes.z);
+    let dilute_amount = overridden(object.dilute_terms.x, frame.override_terms.w, frame.override_mixes.w);
+    let shade = overridden3(object.shade_color.rgb, frame.override_shade_color.rgb, frame.override_shade_color.a);
     // Light side: cangiante (4.5, 4.7), then dilution towards the paper colour (4.6, 4.8).
-    var c = cangiante(albedo.rgb, lit_area(ndotl, object.light_terms.w), object.light_terms.z);
-    c = dilute(c, object.paper_color.rgb, lit_area(ndotl, object.dilute_terms.y), object.dilute_terms.x);
+    var c = cangiante(albedo.rgb, lit_area(ndotl, object.light_terms.w), cangiante_amount);
+    c = dilute(c, object.paper_color.rgb, lit_area(ndotl, object.dilute_terms.y), dilute_amount);
     // Diffuse control (4.1) and shade: override (4.2) or wrap (4.3, 4.4).
     let d = diffuse_control(light, diffuse_factor);
     var color: vec3<f32>;
     if (object.flags.y != 0u) {
         color = shade_override(c, shade, d);
     } else {
-        color = shade_wrap(c * d, shade, shade_area(ndotl, object.light_terms.y));
+        color = shade_wrap(c * d, shade, shade_area(ndotl, shade_wrap_amount));
     }
 
     var out: Surface;

@@ -148,7 +148,8 @@ pub enum Command {
         #[arg(long)]
         diff: Option<PathBuf>,
     },
-    /// Render every case of a manifest and compare it with its reference image.
+    /// Render every case of a manifest and compare it with its reference image. Exit 0 when
+    /// every case passes, 1 when a case failed, 2 on bad input (nothing compared).
     Ci {
         manifest: PathBuf,
         /// Approve the new look: rewrite the references of failing or missing cases.
@@ -157,6 +158,27 @@ pub enum Command {
         /// Write summary.md, junit.xml and the images of failing cases here.
         #[arg(long)]
         report: Option<PathBuf>,
+    },
+    /// Print the look measures of a stylized render (docs/look-measures.md) over the object
+    /// pixels of its depth target. Exit 1 when a file cannot be read or the files do not go
+    /// together, 2 on bad arguments.
+    Look {
+        /// The render: an 8-bit sRGB PNG.
+        image: PathBuf,
+        /// Its depth target: `atelier render GRAPH --target scene.depth -o DEPTH.exr`.
+        #[arg(long)]
+        depth: PathBuf,
+        /// Print one JSON object instead of a `name=value` line.
+        #[arg(long)]
+        json: bool,
+        /// Paper colour R,G,B (8-bit sRGB): also report the share of object pixels that are
+        /// exactly this colour.
+        #[arg(long, value_parser = parse_paper)]
+        paper: Option<[u8; 3]>,
+        /// Another render of the same scene: also report the mean absolute difference over
+        /// the object pixels (in [0, 1]; 4/255 ≈ 0.0157).
+        #[arg(long)]
+        against: Option<PathBuf>,
     },
 }
 
@@ -243,6 +265,7 @@ fn watch_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, F
         None => Project::discover(graph)?.root,
     };
     let mut session = crate::reload::LiveSession::open(&root, graph, scene.clone())?;
+    session.ignore_own_output(output);
     let request = RenderRequest {
         width: size.0,
         height: size.1,
@@ -456,7 +479,11 @@ fn compare_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
     })
 }
 
-fn ci_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
+/// `atelier ci`. Exit 0: every case matched (or `--update` approved it); 1: the run completed
+/// and a case failed (over a threshold, no reference yet, the graph did not compile or
+/// render); 2: nothing was compared because the invocation is wrong (arguments, manifest, the
+/// files and values it names, no project, no Vulkan adapter, report folder not writable).
+fn ci_cmd(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<ExitCode, Failure> {
     let Command::Ci {
         manifest,
         update,
@@ -471,13 +498,15 @@ fn ci_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
         update: *update,
         progress_bar: interactive,
         verbose: true,
+        project: cli_project.clone(),
     };
-    // A malformed manifest is bad input (exit 2), found before the GPU opens.
-    crate::ci::load_manifest(manifest).map_err(bad_input)?;
-    let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;
-    let results = crate::ci::run(manifest, &mut renderer, &options).map_err(bad_input)?;
+    // Bad input (exit 2) is found before the GPU opens: the manifest, and every file, target
+    // and exposed value its cases name.
+    let prepared = crate::ci::prepare(manifest, &options).map_err(bad_input)?;
+    let mut renderer = Renderer::new_headless().map_err(|e| bad_input(e.to_string()))?;
+    let results = crate::ci::run_prepared(&prepared, &mut renderer, &options);
     if let Some(dir) = report {
-        crate::ci::write_report(dir, manifest, &results)?;
+        crate::ci::write_report(dir, manifest, &results).map_err(bad_input)?;
     }
     let failed: Vec<&crate::ci::CaseResult> = results.iter().filter(|r| !r.passed()).collect();
     if interactive {
@@ -605,8 +634,9 @@ fn render(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
         (None, None) => return Err("give a GRAPH to render, or --preset NAME".to_string()),
     };
     let loaded = load(&project, &graph_path)?;
+    // `exists`, not `is_file`: a folder or FIFO is refused by the loader as what it is.
     if let Some(s) = scene
-        && !s.is_file()
+        && !s.exists()
     {
         return Err(format!("{}: scene file does not exist", s.display()));
     }
@@ -787,6 +817,10 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
     let (size, quality) = (&frame.size, &frame.quality);
     let mut failures = Vec::new();
     let mut checked_registries: Vec<PathBuf> = Vec::new();
+    // Problems of the projects' node kinds, reported after the graphs' own.
+    let mut kind_problems = Vec::new();
+    let mut failed_kinds: Vec<String> = Vec::new();
+    let mut graphs_ok = 0usize;
     for path in graphs {
         let project = match open_project(cli_project, path) {
             Ok(p) => p,
@@ -799,8 +833,15 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
         if !checked_registries.contains(&project.root) {
             checked_registries.push(project.root.clone());
             for e in &project.registry.errors {
-                failures.push(e.to_string());
+                kind_problems.push(e.to_string());
             }
+            failed_kinds.extend(
+                project
+                    .registry
+                    .failed_kinds()
+                    .into_iter()
+                    .map(|k| format!("`{k}`")),
+            );
         }
         let loaded = match load(&project, path) {
             Ok(g) => g,
@@ -816,7 +857,9 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
             ..Default::default()
         };
         match compile::compile(&loaded.graph, &project.registry, &request) {
-            Ok(p) => {
+            Ok(mut p) => {
+                // Distances that follow the scene, as the graph's own camera sees it.
+                crate::render::resolve_scene_on_cpu(&loaded, None, 0.0, &mut p);
                 let variant = scene_variant(&loaded, &p);
                 if *json {
                     let mut value = serde_json::to_value(&p).map_err(|e| e.to_string())?;
@@ -845,15 +888,31 @@ fn check(cli_project: &Option<PathBuf>, cmd: &Command) -> Result<(), String> {
                         p.memory_bytes
                     );
                 }
+                graphs_ok += 1;
             }
             Err(errors) => failures.push(format!("{}: {errors}", path.display())),
         }
     }
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(failures.join("\n"))
+    if failures.is_empty() && kind_problems.is_empty() {
+        return Ok(());
     }
+    // `check` validates the whole project, so a broken kind fails it even when no graph given
+    // uses that kind: say so, or an `ok` line followed by exit 1 reads as a contradiction.
+    let mut summary = format!("check: {graphs_ok} of {} graph(s) ok", graphs.len());
+    if !kind_problems.is_empty() {
+        let which = if failed_kinds.is_empty() {
+            String::new()
+        } else {
+            format!(" (kinds {})", failed_kinds.join(", "))
+        };
+        summary.push_str(&format!(
+            "; the project has {} node kind problem(s){which}: `atelier check` validates every node kind and shader of the project, used by these graphs or not, and exits 1 until they load",
+            kind_problems.len()
+        ));
+    }
+    failures.extend(kind_problems);
+    failures.push(summary);
+    Err(failures.join("\n"))
 }
 
 /// The scene shader variant a plan's scene passes would run (read from the graph's scene file
@@ -899,7 +958,8 @@ pub fn main() -> ExitCode {
             .map_err(Failure::from),
         c @ Command::Bench { .. } => bench_cmd(&cli.project, c),
         c @ Command::Compare { .. } => compare_cmd(c),
-        c @ Command::Ci { .. } => ci_cmd(c),
+        c @ Command::Ci { .. } => ci_cmd(&cli.project, c),
+        c @ Command::Look { .. } => look_cmd(c),
     };
     match result {
         Ok(code) => code,
@@ -915,4 +975,75 @@ pub fn main() -> ExitCode {
             ExitCode::from(code)
         }
     }
+}
+
+/// Parses `R,G,B` with 8-bit components.
+fn parse_paper(text: &str) -> Result<[u8; 3], String> {
+    let parts: Vec<Result<u8, _>> = text.split(',').map(|c| c.trim().parse::<u8>()).collect();
+    match parts.as_slice() {
+        [Ok(r), Ok(g), Ok(b)] => Ok([*r, *g, *b]),
+        _ => Err(format!(
+            "`{text}` is not a paper colour; use R,G,B with 8-bit values 0..=255, e.g. 255,255,255"
+        )),
+    }
+}
+
+/// `atelier look`: the look measures of a render, as one `name=value` line or JSON.
+fn look_cmd(cmd: &Command) -> Result<ExitCode, Failure> {
+    let Command::Look {
+        image,
+        depth,
+        json,
+        paper,
+        against,
+    } = cmd
+    else {
+        return Err("internal: not a look command".to_string().into());
+    };
+    use crate::look::{self, LookError};
+    // Read errors name their file; the others say which pair of files does not go together.
+    let named = |e: LookError, files: &str| match e {
+        LookError::Read { .. } => e.to_string(),
+        LookError::NoObjectPixels { .. } => format!("{}: {e}", depth.display()),
+        _ => format!("{files}: {e}"),
+    };
+    let pair = |other: &Path| format!("{} with {}", other.display(), depth.display());
+    let depth_map = look::DepthMap::read(depth).map_err(|e| named(e, ""))?;
+    let mask = look::ObjectMask::from_depth(&depth_map).map_err(|e| named(e, ""))?;
+    let rgb = look::read_rgb8(image).map_err(|e| named(e, ""))?;
+    let measures = look::measure(&rgb, &mask, *paper).map_err(|e| named(e, &pair(image)))?;
+    let difference = match against {
+        Some(other) => {
+            let other_rgb = look::read_rgb8(other).map_err(|e| named(e, ""))?;
+            Some(
+                look::mean_object_difference(&rgb, &other_rgb, &mask)
+                    .map_err(|e| named(e, &pair(other)))?,
+            )
+        }
+        None => None,
+    };
+    let mut fields = measures.fields();
+    if let Some(d) = difference {
+        fields.push(("mean_object_diff", d));
+    }
+    if *json {
+        let mut obj = serde_json::Map::new();
+        obj.insert("image".into(), image.display().to_string().into());
+        obj.insert("depth".into(), depth.display().to_string().into());
+        for (name, value) in &fields {
+            obj.insert((*name).into(), (*value).into());
+        }
+        println!("{}", serde_json::Value::Object(obj));
+    } else {
+        let line: Vec<String> = fields
+            .iter()
+            .map(|(name, value)| match *name {
+                // A difference of a few 8-bit levels needs the fourth decimal.
+                "mean_object_diff" => format!("{name}={value:.4}"),
+                _ => format!("{name}={value:.3}"),
+            })
+            .collect();
+        println!("{}", line.join(" "));
+    }
+    Ok(ExitCode::SUCCESS)
 }

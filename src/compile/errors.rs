@@ -6,6 +6,13 @@ use crate::registry::SocketType;
 pub enum CompileError {
     #[error("node `{node}`: unknown node kind `{kind}`")]
     UnknownKind { node: String, kind: String },
+    /// The project declares the kind, but its descriptor or shader did not load.
+    #[error("node `{node}`: kind `{kind}` failed to load: {why}")]
+    FailedKind {
+        node: String,
+        kind: String,
+        why: String,
+    },
     #[error("node `{node}`: kind `{kind}` has no parameter `{param}`")]
     UnknownParam {
         node: String,
@@ -99,6 +106,7 @@ impl CompileError {
         }
         match self {
             CompileError::UnknownKind { node, .. }
+            | CompileError::FailedKind { node, .. }
             | CompileError::UnknownParam { node, .. }
             | CompileError::BadParam { node, .. }
             | CompileError::MissingInput { node, .. }

@@ -5,10 +5,14 @@
 mod condition;
 mod errors;
 mod plan;
+pub mod scene_relative;
 
 pub use condition::Condition;
 pub use errors::{CompileError, CompileErrors};
-pub use plan::{Elided, PassOp, PassRead, PassWrite, Plan, PlanOutput, PlanPass, Resource, Slot};
+pub use plan::{
+    Elided, MaterialOverride, PassOp, PassRead, PassWrite, Plan, PlanOutput, PlanPass, Resource,
+    SceneRelative, Slot,
+};
 
 use crate::graph::{Graph, ParamValue, SocketRef};
 use crate::registry::{
@@ -130,9 +134,16 @@ pub fn compile(
     let mut infos: Vec<Option<NodeInfo>> = Vec::with_capacity(ids.len());
     for (id, node) in &graph.nodes {
         let Some(kind) = registry.get(&node.kind) else {
-            errors.push(CompileError::UnknownKind {
-                node: id.clone(),
-                kind: node.kind.clone(),
+            errors.push(match registry.failure(&node.kind) {
+                Some(why) => CompileError::FailedKind {
+                    node: id.clone(),
+                    kind: node.kind.clone(),
+                    why,
+                },
+                None => CompileError::UnknownKind {
+                    node: id.clone(),
+                    kind: node.kind.clone(),
+                },
             });
             infos.push(None);
             continue;
@@ -741,6 +752,7 @@ impl<'a, 'g> Builder<'a, 'g> {
                     .map(|(k, v)| (k.clone(), v.clone()))
                     .collect()
             };
+            let first_pass = plan.passes.len();
             for &p in &passes {
                 let pass_desc = &desc.passes[p];
                 let pass_index = plan.passes.len();
@@ -832,6 +844,17 @@ impl<'a, 'g> Builder<'a, 'g> {
                     uniform: uniform.clone(),
                     params: params.clone(),
                 });
+            }
+            let own: Vec<usize> = (first_pass..plan.passes.len()).collect();
+            plan.scene_relative.extend(scene_relative::of_node(
+                info.id,
+                info.kind,
+                &info.params,
+                &own,
+            ));
+            if desc.builtin == Some(Builtin::Scene) {
+                plan.material_overrides
+                    .extend(scene_relative::material_overrides(info.id, &info.params));
             }
         }
         let end = plan.passes.len();

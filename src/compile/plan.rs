@@ -105,6 +105,39 @@ pub struct Elided {
     pub reason: String,
 }
 
+/// A scene-relative parameter of a node in the plan (a distance in scene units,
+/// `compile::scene_relative`) and the value its passes use.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SceneRelative {
+    pub node: String,
+    pub param: String,
+    /// `auto` (follows the scene as the camera sees it) or `absolute` (the node's value).
+    pub mode: String,
+    /// The value in use.
+    pub value: ParamValue,
+    /// How the value came about.
+    pub source: String,
+    /// The rule that derives it, while in `auto`.
+    #[serde(skip)]
+    pub(super) rule: Option<usize>,
+    /// The node's passes, and the parameter's byte offset in their uniform.
+    #[serde(skip)]
+    pub(super) passes: Vec<usize>,
+    #[serde(skip)]
+    pub(super) offset: Option<u32>,
+}
+
+/// A material override of a `scene` node that changes the objects' materials (mix above 0,
+/// `scene::material::MaterialOverrides`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MaterialOverride {
+    pub node: String,
+    pub param: String,
+    pub value: ParamValue,
+    /// 1: every object takes the value; below: a blend with each object's own.
+    pub mix: f64,
+}
+
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Plan {
     pub tier: Tier,
@@ -122,6 +155,10 @@ pub struct Plan {
     pub memory_bytes: u64,
     /// Bytes if every resource had its own texture.
     pub memory_bytes_without_reuse: u64,
+    /// Distances in scene units and the values in use ([`Plan::resolve_scene`]).
+    pub scene_relative: Vec<SceneRelative>,
+    /// The style's material overrides that change the objects, per `scene` node.
+    pub material_overrides: Vec<MaterialOverride>,
 }
 
 impl Plan {
@@ -228,6 +265,39 @@ impl Plan {
                 .collect();
             let _ = writeln!(s, "passed through: {}", e.join(", "));
         }
+        for r in &self.scene_relative {
+            let _ = writeln!(
+                s,
+                "in use: {}.{} = {} ({})",
+                r.node,
+                r.param,
+                rounded(&r.value),
+                r.source
+            );
+        }
+        let scene_nodes: std::collections::BTreeSet<&str> = self
+            .passes
+            .iter()
+            .filter(|p| matches!(p.op, PassOp::Scene { .. }))
+            .map(|p| p.node.as_str())
+            .collect();
+        for node in scene_nodes {
+            let o: Vec<String> = self
+                .material_overrides
+                .iter()
+                .filter(|o| o.node == node)
+                .map(|o| format!("{} = {} × mix {}", o.param, rounded(&o.value), o.mix))
+                .collect();
+            let _ = writeln!(
+                s,
+                "material overrides of `{node}`: {}",
+                if o.is_empty() {
+                    "none (every object as authored)".to_string()
+                } else {
+                    o.join(", ")
+                }
+            );
+        }
         let _ = writeln!(
             s,
             "targets: {} resource(s) in {} pooled texture(s); memory {} bytes (without reuse {} bytes)",
@@ -237,5 +307,23 @@ impl Plan {
             self.memory_bytes_without_reuse
         );
         s
+    }
+}
+
+/// A value for people: vectors to 4 significant decimals (a derived range is an f32).
+fn rounded(v: &ParamValue) -> String {
+    match v {
+        ParamValue::Vector(xs) => {
+            let parts: Vec<String> = xs
+                .iter()
+                .map(|x| {
+                    let t = format!("{x:.4}");
+                    let t = t.trim_end_matches('0').trim_end_matches('.');
+                    t.to_string()
+                })
+                .collect();
+            format!("({})", parts.join(", "))
+        }
+        other => other.to_string(),
     }
 }

@@ -946,20 +946,21 @@ impl EditorApp {
             }
         }
         let request = self.request();
-        let stats =
-            match self
-                .renderer
-                .execute(&self.session.project, &self.doc.loaded, &request, &plan)
-            {
-                Ok(s) => s,
-                Err(e) => {
-                    self.log(LogLevel::Error, e.to_string());
-                    self.node_errors
-                        .entry(main.node.clone())
-                        .or_insert_with(|| e.to_string());
-                    return;
-                }
-            };
+        let stats = match self.renderer.execute_resolving(
+            &self.session.project,
+            &self.doc.loaded,
+            &request,
+            &mut plan,
+        ) {
+            Ok(s) => s,
+            Err(e) => {
+                self.log(LogLevel::Error, e.to_string());
+                self.node_errors
+                    .entry(main.node.clone())
+                    .or_insert_with(|| e.to_string());
+                return;
+            }
+        };
         // The orbit starts at the scene's own camera, read from the scene this render loaded.
         if self.orbit.is_none() {
             let path = self
@@ -1473,12 +1474,18 @@ impl EditorApp {
         ui.separator();
         let mut changes = Vec::new();
         ui.heading("Inspector");
+        let in_use = self
+            .plan
+            .as_ref()
+            .map(|p| p.scene_relative.as_slice())
+            .unwrap_or_default();
         match &focus {
             Some(id) => changes.extend(inspector::node_params(
                 ui,
                 self.doc.graph(),
                 &self.session.project.registry,
                 id,
+                in_use,
             )),
             None => {
                 ui.label("select a node to edit its parameters");
@@ -1493,6 +1500,7 @@ impl EditorApp {
             ui,
             self.doc.graph(),
             &self.session.project.registry,
+            in_use,
         ));
         for c in changes {
             self.apply_change(c);

@@ -307,7 +307,8 @@ pub fn write_material_preset(
 }
 
 pub fn read_material_preset(path: &Path) -> Result<serde_json::Map<String, Value>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text =
+        crate::input_file::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     match serde_json::from_str::<Value>(&text) {
         Ok(Value::Object(m)) => Ok(m),
         Ok(_) => Err(format!(

@@ -2,6 +2,7 @@
 //! range and step, colour pickers, enums, check boxes, file paths), the docs as tooltips, and
 //! the graph's exposed (style) parameters.
 
+use crate::compile::SceneRelative;
 use crate::graph::{Graph, ParamValue};
 use crate::registry::{ParamDesc, ParamType, Registry};
 
@@ -165,8 +166,24 @@ pub fn param_widget(ui: &mut egui::Ui, desc: &ParamDesc, value: &ParamValue) -> 
     out
 }
 
-/// The parameters of one node; returns the changes made this frame.
-pub fn node_params(ui: &mut egui::Ui, graph: &Graph, registry: &Registry, id: &str) -> Vec<Change> {
+/// The value a scene-relative parameter had in the last render, under its widget (in `auto`
+/// the written value is only the fallback).
+fn in_use_note(ui: &mut egui::Ui, in_use: &[SceneRelative], node: &str, param: &str) {
+    if let Some(r) = in_use.iter().find(|r| r.node == node && r.param == param) {
+        ui.label(egui::RichText::new(format!("in use: {} ({})", r.value, r.source)).weak())
+            .on_hover_text("the value the last render used (`atelier check --plan` prints it too)");
+    }
+}
+
+/// The parameters of one node; returns the changes made this frame. `in_use`: the
+/// scene-relative values of the last render.
+pub fn node_params(
+    ui: &mut egui::Ui,
+    graph: &Graph,
+    registry: &Registry,
+    id: &str,
+    in_use: &[SceneRelative],
+) -> Vec<Change> {
     let mut changes = Vec::new();
     let Some(node) = graph.nodes.get(id) else {
         ui.label(format!("node `{id}` no longer exists"));
@@ -211,6 +228,7 @@ pub fn node_params(ui: &mut egui::Ui, graph: &Graph, registry: &Registry, id: &s
                     "set by the graph's exposed parameter; edit it under Style parameters",
                 );
             });
+            in_use_note(ui, in_use, id, &p.name);
             continue;
         }
         ui.push_id(&p.name, |ui| {
@@ -222,12 +240,18 @@ pub fn node_params(ui: &mut egui::Ui, graph: &Graph, registry: &Registry, id: &s
                 });
             }
         });
+        in_use_note(ui, in_use, id, &p.name);
     }
     changes
 }
 
 /// The graph's exposed parameters (style globals), as sliders over their ranges.
-pub fn exposed_params(ui: &mut egui::Ui, graph: &Graph, registry: &Registry) -> Vec<Change> {
+pub fn exposed_params(
+    ui: &mut egui::Ui,
+    graph: &Graph,
+    registry: &Registry,
+    in_use: &[SceneRelative],
+) -> Vec<Change> {
     let mut changes = Vec::new();
     for (name, e) in &graph.exposed {
         // The bound parameter's descriptor gives the widget; the exposed range wins.
@@ -256,6 +280,7 @@ pub fn exposed_params(ui: &mut egui::Ui, graph: &Graph, registry: &Registry) -> 
                 });
             }
         });
+        in_use_note(ui, in_use, &e.node, &e.param);
     }
     changes
 }

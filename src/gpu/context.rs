@@ -8,6 +8,17 @@ pub enum GpuError {
         "no GPU adapter found ({0}); on Debian install `mesa-vulkan-drivers` for lavapipe, Mesa's Vulkan CPU driver"
     )]
     NoAdapter(String),
+    /// wgpu found no Vulkan adapter, only other backends (GL cannot render Atelier's float
+    /// targets) or nothing at all.
+    #[error(
+        "no Vulkan adapter: install mesa-vulkan-drivers (lavapipe, Mesa's Vulkan CPU driver) and libvulkan1 (the Vulkan loader), or your GPU's Vulkan driver; wgpu found {found}"
+    )]
+    NoVulkan { found: String },
+    /// `WGPU_ADAPTER_NAME` names no adapter of this machine.
+    #[error(
+        "WGPU_ADAPTER_NAME=`{wanted}` matches no adapter (it is matched against a part of the name, ignoring case); available: {available}"
+    )]
+    NoMatchingAdapter { wanted: String, available: String },
     #[error("cannot open the GPU device on {adapter}: {why}")]
     Device { adapter: String, why: String },
     #[error("{kind}: {file}: cannot build the pipeline for pass `{pass}`: {why}")]
@@ -56,22 +67,88 @@ impl std::fmt::Debug for Context {
     }
 }
 
+/// `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+}
+
+fn describe_all(adapters: &[wgpu::AdapterInfo]) -> String {
+    if adapters.is_empty() {
+        "none".to_string()
+    } else {
+        adapters.iter().map(describe).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// Which adapter Atelier renders on: a Vulkan one (the GL backend cannot render its float
+/// targets), the one whose name contains `wanted` (`WGPU_ADAPTER_NAME`, ignoring case) when
+/// given, else by device type in the order `power` prefers. Returns its index in `adapters`.
+pub fn choose_adapter(
+    adapters: &[wgpu::AdapterInfo],
+    wanted: Option<&str>,
+    power: wgpu::PowerPreference,
+) -> Result<usize, GpuError> {
+    let matching: Vec<usize> = match wanted {
+        Some(w) => {
+            let w = w.to_lowercase();
+            let m: Vec<usize> = (0..adapters.len())
+                .filter(|&i| adapters[i].name.to_lowercase().contains(&w))
+                .collect();
+            if m.is_empty() {
+                return Err(GpuError::NoMatchingAdapter {
+                    wanted: wanted.unwrap_or_default().to_string(),
+                    available: describe_all(adapters),
+                });
+            }
+            m
+        }
+        None => (0..adapters.len()).collect(),
+    };
+    let rank = |t: wgpu::DeviceType| {
+        use wgpu::DeviceType::*;
+        let order: [wgpu::DeviceType; 5] = match power {
+            wgpu::PowerPreference::LowPower => [IntegratedGpu, DiscreteGpu, VirtualGpu, Other, Cpu],
+            _ => [DiscreteGpu, IntegratedGpu, VirtualGpu, Other, Cpu],
+        };
+        order.iter().position(|o| *o == t).unwrap_or(order.len())
+    };
+    matching
+        .iter()
+        .copied()
+        .filter(|&i| adapters[i].backend == wgpu::Backend::Vulkan)
+        .min_by_key(|&i| rank(adapters[i].device_type))
+        .ok_or_else(|| {
+            let found: Vec<wgpu::AdapterInfo> =
+                matching.iter().map(|&i| adapters[i].clone()).collect();
+            GpuError::NoVulkan {
+                found: if found.is_empty() {
+                    "no adapter at all".to_string()
+                } else {
+                    format!("only {}", describe_all(&found))
+                },
+            }
+        })
+}
+
 impl Context {
-    /// Opens the first adapter wgpu offers (honours `WGPU_BACKEND`, `WGPU_ADAPTER_NAME`).
+    /// Opens a Vulkan adapter (see [`choose_adapter`]); honours `WGPU_BACKEND`,
+    /// `WGPU_POWER_PREF` and `WGPU_ADAPTER_NAME`, and refuses a name that matches nothing
+    /// instead of rendering somewhere else.
     pub fn new_headless() -> Result<Context, GpuError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter =
-            pollster::block_on(
-                instance.request_adapter(&wgpu::RequestAdapterOptions {
-                    power_preference: wgpu::PowerPreference::from_env()
-                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
-                    force_fallback_adapter: false,
-                    compatible_surface: None,
-                    apply_limit_buckets: false,
-                }),
-            )
-            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        let infos: Vec<wgpu::AdapterInfo> = adapters.iter().map(|a| a.get_info()).collect();
+        let wanted = std::env::var("WGPU_ADAPTER_NAME")
+            .ok()
+            .filter(|w| !w.trim().is_empty());
+        let power =
+            wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
+        let index = choose_adapter(&infos, wanted.as_deref(), power)?;
+        let adapter = adapters
+            .into_iter()
+            .nth(index)
+            .ok_or_else(|| GpuError::NoAdapter("the chosen adapter went away".to_string()))?;
         Self::from_adapter(instance, adapter)
     }
 
@@ -128,10 +205,7 @@ impl Context {
 
     /// `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
     pub fn adapter_name(&self) -> String {
-        format!(
-            "{} ({:?}, {:?})",
-            self.info.name, self.info.backend, self.info.device_type
-        )
+        describe(&self.info)
     }
 
     pub fn max_texture_side(&self) -> u32 {

@@ -7,7 +7,7 @@ mod pipelines;
 mod pool;
 mod readback;
 
-pub use context::{Context, GpuError, device_descriptor, texture_format};
+pub use context::{Context, GpuError, choose_adapter, device_descriptor, texture_format};
 pub use executor::{Executor, FrameInputs, FrameStats, PassTiming, Timing};
 pub use pipelines::{CachedPipeline, FrameUniform, PipelineCache, PipelineKey, scoped};
 pub use pool::{PooledTexture, TexturePool};

@@ -37,6 +37,44 @@ pub enum GraphFileError {
     },
     #[error("cannot serialize graph: {0}")]
     Serialize(String),
+    #[error("{path}: {what}")]
+    Layout { path: String, what: String },
+}
+
+/// Largest canvas coordinate accepted: far beyond any layout, small enough that the editor's
+/// sums of positions and sizes stay finite in f32.
+const MAX_CANVAS: f32 = 1e9;
+
+/// Refuses node and frame positions that are not finite (or absurdly far): they mean nothing
+/// to the render, but the editor's canvas cannot place them. Refused rather than reset with a
+/// warning because the loader has no warning channel, and because the editor never writes such
+/// a value: the file was corrupted or hand-edited, and saving a silently moved layout would
+/// hide that.
+fn check_layout(graph: &Graph, path: &str) -> Result<(), GraphFileError> {
+    let bad = |(x, y): (f32, f32)| !(x.abs() <= MAX_CANVAS && y.abs() <= MAX_CANVAS);
+    let refuse = |what: String| GraphFileError::Layout {
+        path: path.to_string(),
+        what,
+    };
+    for (id, node) in &graph.nodes {
+        if bad(node.pos) {
+            return Err(refuse(format!(
+                "node `{id}`: position ({}, {}) is not a finite canvas position (within ±{MAX_CANVAS:e})",
+                node.pos.0, node.pos.1
+            )));
+        }
+    }
+    for frame in &graph.frames {
+        for (what, v) in [("position", frame.pos), ("size", frame.size)] {
+            if bad(v) {
+                return Err(refuse(format!(
+                    "frame `{}`: {what} ({}, {}) is not finite (within ±{MAX_CANVAS:e})",
+                    frame.name, v.0, v.1
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Only the version, read before the rest so that a newer file is refused with a clear
@@ -94,11 +132,13 @@ pub fn from_ron_str(text: &str, path: &str) -> Result<Graph, GraphFileError> {
             why: e.to_string(),
         })?;
         graph.format = FORMAT_VERSION;
+        check_layout(&graph, path)?;
         return Ok(graph);
     }
     let mut graph: Graph = ron::from_str(text).map_err(|e| spanned(path, &e))?;
     graph.links.sort();
     graph.links.dedup();
+    check_layout(&graph, path)?;
     Ok(graph)
 }
 
@@ -124,7 +164,7 @@ pub fn to_ron_string(graph: &Graph) -> Result<String, GraphFileError> {
 pub fn load(path: impl AsRef<Path>) -> Result<Graph, GraphFileError> {
     let path = path.as_ref();
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| GraphFileError::Read {
+    let text = crate::input_file::read_to_string(path).map_err(|source| GraphFileError::Read {
         path: shown.clone(),
         source,
     })?;

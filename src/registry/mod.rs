@@ -2,6 +2,7 @@
 //! naga_oil and reflected with naga. A kind loads only when its descriptor and its WGSL agree.
 
 mod descriptor;
+mod explain;
 mod reflect;
 mod shader;
 mod socket;
@@ -68,6 +69,28 @@ pub struct Registry {
     library: Option<ShaderLibrary>,
     /// `errors`, by the file they belong to (a descriptor, or `shaders/lib` for the library).
     file_errors: BTreeMap<PathBuf, Vec<RegistryError>>,
+    /// The kind each descriptor in error declares (or would, by its file name), so that a
+    /// graph using it learns why it is missing.
+    failed_kinds: BTreeMap<PathBuf, String>,
+}
+
+/// The `name` of a descriptor that failed to load, read on its own; the file name when even
+/// that cannot be read (`nodes/util/posterize.ron` declares `posterize` by convention).
+fn declared_kind_name(file: &Path) -> String {
+    #[derive(serde::Deserialize)]
+    #[serde(rename = "NodeKind")]
+    struct NameOnly {
+        name: String,
+    }
+    crate::input_file::read_to_string(file)
+        .ok()
+        .and_then(|text| ron::from_str::<NameOnly>(&text).ok())
+        .map(|d| d.name)
+        .unwrap_or_else(|| {
+            file.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        })
 }
 
 /// What [`Registry::reload`] did.
@@ -319,6 +342,33 @@ impl Registry {
         self.kinds.get(kind)
     }
 
+    /// Why a kind that is not loaded failed to load (every problem of its descriptor, one per
+    /// line); `None` when no descriptor of the project declares it.
+    pub fn failure(&self, kind: &str) -> Option<String> {
+        let (file, _) = self.failed_kinds.iter().find(|(_, name)| *name == kind)?;
+        let errors = self.file_errors.get(file)?;
+        Some(
+            errors
+                .iter()
+                .map(|e| e.to_string())
+                .collect::<Vec<_>>()
+                .join("\n"),
+        )
+    }
+
+    /// The kinds that failed to load and are not loaded in an earlier version, by name.
+    pub fn failed_kinds(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = self
+            .failed_kinds
+            .values()
+            .map(String::as_str)
+            .filter(|n| !self.kinds.contains_key(*n))
+            .collect();
+        names.sort_unstable();
+        names.dedup();
+        names
+    }
+
     fn lib_key(&self) -> PathBuf {
         self.root.join("shaders").join("lib")
     }
@@ -349,7 +399,9 @@ impl Registry {
         let root = self.root.clone();
         let shaders_dir = root.join("shaders");
         let library = self.library.as_mut()?;
-        let result = if file.is_file() {
+        // `exists`, not `is_file`: a FIFO or folder named `*.ron` is reported as what it is
+        // when it is read, not as deleted.
+        let result = if file.exists() {
             load_kind(&root, &shaders_dir, library, file)
         } else {
             Err(vec![RegistryError::Descriptor {
@@ -380,12 +432,15 @@ impl Registry {
                 self.kinds
                     .retain(|name, k| k.source != file || *name == kind.desc.name);
                 self.file_errors.remove(file);
+                self.failed_kinds.remove(file);
                 let name = kind.desc.name.clone();
                 self.kinds.insert(name.clone(), kind);
                 Some(name)
             }
             Err(errs) => {
                 self.file_errors.insert(file.to_path_buf(), errs);
+                self.failed_kinds
+                    .insert(file.to_path_buf(), declared_kind_name(file));
                 None
             }
         }
@@ -483,8 +538,8 @@ pub fn load_kind(
         file: file_shown.clone(),
         message,
     };
-    let text =
-        std::fs::read_to_string(file).map_err(|e| vec![derr(format!("cannot read: {e}"))])?;
+    let text = crate::input_file::read_to_string(file)
+        .map_err(|e| vec![derr(format!("cannot read: {e}"))])?;
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     let mut desc: Descriptor = options.from_str(&text).map_err(|e| {
@@ -506,7 +561,7 @@ pub fn load_kind(
         Some(rel) => {
             let path = contained_path(shaders_dir, rel)
                 .map_err(|e| vec![derr(format!("shader path {e}"))])?;
-            if !path.is_file() {
+            if !path.exists() {
                 return Err(vec![derr(format!(
                     "kind `{}`: shader file shaders/{rel} does not exist",
                     desc.name
@@ -515,7 +570,7 @@ pub fn load_kind(
             // The scene shader is validated with every material feature on; scenes run the
             // variant of the features they use (`scene::variant`).
             let composed = if desc.builtin == Some(Builtin::Scene) {
-                let source = std::fs::read_to_string(&path)
+                let source = crate::input_file::read_to_string(&path)
                     .map_err(|e| vec![derr(format!("shaders/{rel}: cannot read shader: {e}"))])?;
                 library.compose_variant(
                     &source,

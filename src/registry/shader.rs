@@ -1,7 +1,8 @@
 //! WGSL composition (naga_oil imports from `shaders/lib/`) and validation with naga.
 
 use naga_oil::compose::{
-    ComposableModuleDescriptor, Composer, ComposerError, NagaModuleDescriptor, ShaderLanguage,
+    ComposableModuleDescriptor, Composer, ComposerError, ComposerErrorInner, ErrSource,
+    NagaModuleDescriptor, ShaderLanguage,
 };
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -118,6 +119,136 @@ fn diagnostic_from_composer(
     }
 }
 
+/// naga_oil keeps the index of the module a span belongs to above this bit of the span's
+/// offsets (0: the shader being composed, not one of its imports).
+const SPAN_MODULE_SHIFT: usize = 21;
+
+/// Line and column (1-based) of a span of the composed module in the shader's own source:
+/// `preprocessed` and `offset` are what naga_oil parsed it from (the preprocessor keeps lines).
+fn locate(span: naga::Span, preprocessed: &str, offset: usize) -> Option<(usize, usize)> {
+    let range = span.to_range()?;
+    if range.start >> SPAN_MODULE_SHIFT != 0 {
+        return None;
+    }
+    let at = (range.start & ((1 << SPAN_MODULE_SHIFT) - 1)).checked_sub(offset)?;
+    let before = preprocessed.get(..at)?;
+    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+    Some((
+        before.matches('\n').count() + 1,
+        before[line_start..].chars().count() + 1,
+    ))
+}
+
+/// The full paths an `#import` names (`atelier::sampling::{load_uv, sample_bilinear as s}` →
+/// `atelier::sampling::load_uv`, `atelier::sampling::sample_bilinear`), with the text each
+/// path ends in as written (its item, for the column).
+fn import_paths(spec: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut prefixes: Vec<String> = Vec::new();
+    let mut current = String::new();
+    let mut last_word = String::new();
+    let mut alias_next = false;
+    let mut word = String::new();
+    let mut finish_word = |word: &mut String, current: &mut String, last: &mut String| {
+        if word.is_empty() {
+            return;
+        }
+        if alias_next {
+            alias_next = false;
+        } else if word == "as" {
+            alias_next = true;
+        } else {
+            current.push_str(word);
+            *last = word.rsplit("::").next().unwrap_or(word).to_string();
+        }
+        word.clear();
+    };
+    for c in spec.chars() {
+        if c.is_alphanumeric() || c == '_' || c == ':' {
+            word.push(c);
+            continue;
+        }
+        finish_word(&mut word, &mut current, &mut last_word);
+        match c {
+            '{' => prefixes.push(std::mem::take(&mut current)),
+            ',' | '}' => {
+                if !current.is_empty() {
+                    out.push((
+                        format!("{}{}", prefixes.concat(), std::mem::take(&mut current)),
+                        last_word.clone(),
+                    ));
+                }
+                if c == '}' {
+                    prefixes.pop();
+                }
+            }
+            _ => {}
+        }
+    }
+    finish_word(&mut word, &mut current, &mut last_word);
+    if !current.is_empty() {
+        out.push((format!("{}{}", prefixes.concat(), current), last_word));
+    }
+    out
+}
+
+/// The byte column of the last whole-word occurrence of `word` in `line`.
+fn find_word(line: &str, word: &str) -> Option<usize> {
+    if word.is_empty() {
+        return None;
+    }
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    line.match_indices(word)
+        .filter(|(at, _)| {
+            let before = line[..*at].chars().next_back();
+            let after = line[at + word.len()..].chars().next();
+            !before.is_some_and(is_ident) && !after.is_some_and(is_ident)
+        })
+        .map(|(at, _)| at)
+        .last()
+}
+
+/// The names a shaders/lib module declares at its top level (functions, structs, constants,
+/// aliases, overrides, variables): what an `#import` may name.
+fn declared_items(source: &str) -> Vec<String> {
+    const KEYWORDS: [&str; 6] = ["fn", "struct", "const", "alias", "override", "var"];
+    let mut items = Vec::new();
+    for line in source.lines() {
+        let code = line.split("//").next().unwrap_or("");
+        let mut words = code
+            .split(|c: char| !(c.is_alphanumeric() || c == '_' || c == '<' || c == '>'))
+            .filter(|w| !w.is_empty());
+        while let Some(w) = words.next() {
+            // `var<uniform> frame`: the address space is part of the keyword's word.
+            let keyword = w.split('<').next().unwrap_or(w);
+            if KEYWORDS.contains(&keyword)
+                && let Some(name) = words.next()
+            {
+                let name: String = name
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                if !name.is_empty() && !items.contains(&name) {
+                    items.push(name);
+                }
+            }
+        }
+    }
+    items
+}
+
+fn naga_descriptor<'a>(source: &'a str, shown: &'a str, defs: &[&str]) -> NagaModuleDescriptor<'a> {
+    NagaModuleDescriptor {
+        source,
+        file_path: shown,
+        shader_defs: defs
+            .iter()
+            .map(|d| (d.to_string(), naga_oil::compose::ShaderDefValue::Bool(true)))
+            .collect(),
+        ..Default::default()
+    }
+}
+
 fn hash_str(h: &mut u64, s: &str) {
     // FNV-1a: stable across runs and platforms, unlike the std hasher.
     for b in s.as_bytes() {
@@ -143,7 +274,7 @@ impl ShaderLibrary {
         let mut pending: BTreeMap<String, (PathBuf, String, Vec<String>)> = BTreeMap::new();
         for file in files {
             let shown = relative(root, &file);
-            let source = match std::fs::read_to_string(&file) {
+            let source = match crate::input_file::read_to_string(&file) {
                 Ok(s) => s,
                 Err(e) => {
                     errors.push(ShaderDiagnostic {
@@ -233,6 +364,121 @@ impl ShaderLibrary {
         }
     }
 
+    /// Every `#import` must name a module of shaders/lib and, when it names an item, an item
+    /// that module declares; the error points at the `#import` line.
+    fn check_imports(&self, source: &str, shown: &str) -> Result<(), ShaderDiagnostic> {
+        let lines: Vec<&str> = source.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let Some(rest) = line.trim_start().strip_prefix("#import") else {
+                continue;
+            };
+            // A braced list may go on over several lines.
+            let mut spec = rest.to_string();
+            let mut end = i;
+            while spec.matches('{').count() > spec.matches('}').count() && end + 1 < lines.len() {
+                end += 1;
+                spec.push('\n');
+                spec.push_str(lines[end]);
+            }
+            for (path, item_text) in import_paths(&spec) {
+                let path = path.trim_end_matches(':').to_string();
+                if self.modules.contains_key(&path) {
+                    continue;
+                }
+                // The item's line and column, for the error.
+                let at = |text: &str| {
+                    (i..=end)
+                        .find_map(|l| find_word(lines[l], text).map(|c| (l, c)))
+                        .unwrap_or((i, 0))
+                };
+                let module = self
+                    .modules
+                    .iter()
+                    .filter(|(m, _)| path.starts_with(&format!("{m}::")))
+                    .max_by_key(|(m, _)| m.len());
+                let message = match module {
+                    Some((m, (file, module_source))) => {
+                        let item = path[m.len() + 2..].split("::").next().unwrap_or("");
+                        let items = declared_items(module_source);
+                        if items.iter().any(|d| d == item) {
+                            continue;
+                        }
+                        format!(
+                            "import `{path}`: module `{m}` ({}) declares no `{item}`; it has {}",
+                            relative(&self.root, file),
+                            items
+                                .iter()
+                                .map(|d| format!("`{d}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )
+                    }
+                    None => {
+                        let available: Vec<&String> = self.modules.keys().collect();
+                        format!(
+                            "import `{path}` names no module of shaders/lib (available: {available:?})"
+                        )
+                    }
+                };
+                let (l, c) = at(&item_text);
+                return Err(ShaderDiagnostic {
+                    file: shown.to_string(),
+                    line: Some(l + 1),
+                    col: Some(c + 1),
+                    source_line: Some(lines[l].to_string()),
+                    message,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// A composition error as a diagnostic; naga validation errors of the shader itself are
+    /// said again with types and bindings by name, at the statement at fault.
+    fn diagnose(
+        &mut self,
+        err: &ComposerError,
+        source: &str,
+        shown: &str,
+        defs: &[&str],
+    ) -> ShaderDiagnostic {
+        let mut diag = diagnostic_from_composer(err, &self.composer, shown, source);
+        let (
+            ComposerErrorInner::ShaderValidationError(validation),
+            ErrSource::Constructing {
+                source: preprocessed,
+                offset,
+                ..
+            },
+        ) = (&err.inner, &err.source)
+        else {
+            return diag;
+        };
+        // naga_oil drops the module it failed to validate; the handles in the error refer to
+        // it, so build the same module again without validating to look them up.
+        let validate = std::mem::replace(&mut self.composer.validate, false);
+        let module = self
+            .composer
+            .make_naga_module(naga_descriptor(source, shown, defs));
+        self.composer.validate = validate;
+        let Ok(module) = module else {
+            return diag;
+        };
+        let Some(explained) = super::explain::explain(validation.as_inner(), &module) else {
+            return diag;
+        };
+        diag.message = explained.message;
+        if let Some((line, col)) = explained
+            .span
+            .and_then(|s| locate(s, preprocessed, *offset))
+        {
+            diag.line = Some(line);
+            diag.col = Some(col);
+            diag.source_line = source.lines().nth(line - 1).map(String::from);
+        }
+        diag
+    }
+
     /// The library files a source imports, transitively.
     fn import_closure(&self, source: &str, out: &mut BTreeSet<String>) {
         let (_, imports, _) = naga_oil::compose::get_preprocessor_data(source);
@@ -248,7 +494,7 @@ impl ShaderLibrary {
     /// Composes and validates the WGSL at `path` (absolute, or relative to `shaders/`).
     pub fn compose_file(&mut self, path: &Path) -> Result<ComposedShader, ShaderDiagnostic> {
         let shown = relative(&self.root, path);
-        let source = std::fs::read_to_string(path).map_err(|e| ShaderDiagnostic {
+        let source = crate::input_file::read_to_string(path).map_err(|e| ShaderDiagnostic {
             file: shown.clone(),
             line: None,
             col: None,
@@ -275,35 +521,9 @@ impl ShaderLibrary {
         defs: &[&str],
     ) -> Result<ComposedShader, ShaderDiagnostic> {
         let shown = relative(&self.root, path);
-        // naga_oil only reports imports whose items are used, so an import of a module that
-        // does not exist would pass silently: check every `#import` line.
-        for (i, line) in source.lines().enumerate() {
-            let Some(rest) = line.trim_start().strip_prefix("#import") else {
-                continue;
-            };
-            let rest = rest.trim();
-            let end = rest.find(['{', ' ', '\t']).unwrap_or(rest.len());
-            let path_text = rest[..end].trim_end_matches(':');
-            if path_text.is_empty() {
-                continue;
-            }
-            let known = self
-                .modules
-                .keys()
-                .any(|m| path_text == m || path_text.starts_with(&format!("{m}::")));
-            if !known {
-                let available: Vec<&String> = self.modules.keys().collect();
-                return Err(ShaderDiagnostic {
-                    file: shown,
-                    line: Some(i + 1),
-                    col: Some(line.find(path_text).map(|c| c + 1).unwrap_or(1)),
-                    source_line: Some(line.to_string()),
-                    message: format!(
-                        "import `{path_text}` names no module of shaders/lib (available: {available:?})"
-                    ),
-                });
-            }
-        }
+        // naga_oil only reports imports whose items are used, and reports a misspelled item
+        // where it is used: check every `#import` line, so the error points at the import.
+        self.check_imports(source, &shown)?;
         let mut imports = BTreeSet::new();
         self.import_closure(source, &mut imports);
         let mut files = BTreeSet::new();
@@ -321,16 +541,8 @@ impl ShaderLibrary {
         }
         let module = self
             .composer
-            .make_naga_module(NagaModuleDescriptor {
-                source,
-                file_path: &shown,
-                shader_defs: defs
-                    .iter()
-                    .map(|d| (d.to_string(), naga_oil::compose::ShaderDefValue::Bool(true)))
-                    .collect(),
-                ..Default::default()
-            })
-            .map_err(|e| diagnostic_from_composer(&e, &self.composer, &shown, source))?;
+            .make_naga_module(naga_descriptor(source, &shown, defs))
+            .map_err(|e| self.diagnose(&e, source, &shown, defs))?;
         let info = naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::default(),
@@ -353,7 +565,25 @@ impl ShaderLibrary {
 }
 
 /// All files under `dir` with the extension, sorted so that loading is deterministic.
+/// Symlinked folders are followed once each: a folder already walked (by its canonical path)
+/// is skipped, so a link back to `.` or to an ancestor cannot make the walk endless.
 pub fn collect_files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
+    let mut walked = std::collections::HashSet::new();
+    collect_files_once(dir, ext, out, &mut walked);
+}
+
+fn collect_files_once(
+    dir: &Path,
+    ext: &str,
+    out: &mut Vec<PathBuf>,
+    walked: &mut std::collections::HashSet<PathBuf>,
+) {
+    let Ok(canonical) = std::fs::canonicalize(dir) else {
+        return;
+    };
+    if !walked.insert(canonical) {
+        return;
+    }
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
@@ -361,7 +591,7 @@ pub fn collect_files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
     paths.sort();
     for path in paths {
         if path.is_dir() {
-            collect_files(&path, ext, out);
+            collect_files_once(&path, ext, out, walked);
         } else if path.extension().is_some_and(|e| e == ext) {
             out.push(path);
         }

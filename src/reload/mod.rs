@@ -78,6 +78,9 @@ pub struct LiveSession {
     /// Scene rendered instead of the graph's own (watched too).
     pub scene: Option<PathBuf>,
     watcher: Watcher,
+    /// Files the front end writes itself (`atelier watch -o`): a change to them is its own
+    /// output, not an edit, or every render would trigger the next.
+    own_outputs: Vec<PathBuf>,
 }
 
 fn absolute(p: &Path) -> PathBuf {
@@ -116,12 +119,33 @@ impl LiveSession {
             unsaved_edits: false,
             scene,
             watcher,
+            own_outputs: Vec::new(),
         })
     }
 
-    /// Waits up to `timeout` for file changes (empty on timeout).
+    /// Marks `path` as written by the front end: its changes are never reported. The path
+    /// need not exist yet; it is compared in the watcher's absolute form.
+    pub fn ignore_own_output(&mut self, path: &Path) {
+        let absolute_path = match (path.parent(), path.file_name()) {
+            (Some(parent), Some(name)) => {
+                let parent = if parent.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    parent
+                };
+                absolute(parent).join(name)
+            }
+            _ => absolute(path),
+        };
+        self.own_outputs.push(absolute_path);
+    }
+
+    /// Waits up to `timeout` for file changes (empty on timeout, and when only the front
+    /// end's own outputs changed).
     pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
-        self.watcher.wait(timeout)
+        let mut changed = self.watcher.wait(timeout)?;
+        changed.retain(|p| !self.own_outputs.contains(p));
+        Ok(changed)
     }
 
     /// Applies changed files: kinds through the registry's exact invalidation, the graph

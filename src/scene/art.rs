@@ -105,7 +105,7 @@ impl SceneArt {
 
     /// Reads a sidecar; a missing file is no art direction.
     pub fn read(path: &Path) -> Result<SceneArt, String> {
-        let text = match std::fs::read_to_string(path) {
+        let text = match crate::input_file::read_to_string(path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(SceneArt::new()),
             Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),

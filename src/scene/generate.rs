@@ -1,6 +1,15 @@
-//! The project's own scene generator: writes `assets/scenes/still_life.gltf`, a small still
-//! life with painted control attributes, so that the shipped scene is reproducible from code
-//! (`cargo run --example generate_assets`).
+//! The project's own scene generator, so that the shipped scenes are reproducible from code
+//! (`cargo run --example generate_assets`): `assets/scenes/still_life.gltf` (a small still
+//! life with painted control attributes, and its animated version), `sphere_study.gltf`, and
+//! `teapot.gltf` (Newell's Utah teapot tessellated from its Bézier patches) with its
+//! art-direction sidecar `teapot.art.json`.
+
+mod teapot;
+
+pub use teapot::{
+    BezierPatch, NEWELL_TEAPOT, TEAPOT_SEGMENTS, TeapotError, parse_patch_table, teapot_art,
+    teapot_art_json, teapot_gltf, teapot_meshes,
+};
 
 use super::CONTROL_ATTRIBUTES;
 use glam::{Quat, Vec3};
@@ -117,26 +126,34 @@ fn cylinder(radius: f32, height: f32, segments: u32) -> Geometry {
     (p, n, t, idx)
 }
 
-fn still_life_shapes() -> Vec<Shape> {
-    let mut shapes = Vec::new();
-    // Table: granulation grows from its back edge to its front edge.
-    let (p, n, t, i) = cuboid(Vec3::new(7.0, 0.2, 5.5));
+/// A table top: a slab of `size` whose top face lies at y = 0, with the `tablecloth` material
+/// (material 0 of both generated scenes). Granulation (impasto in oil) grows from its back edge
+/// to its front edge; its edges are painted lighter and narrower, so that the table is a quiet
+/// ground under the objects in every style instead of a field of edges.
+fn table(size: Vec3, translation: Vec3) -> Shape {
+    let (p, n, t, i) = cuboid(size);
     let pigment = p
         .iter()
-        .map(|q| [0.0, (0.5 + q[2] / 5.5).clamp(0.0, 1.0), 0.0, 0.0])
+        .map(|q| [0.0, (0.5 + q[2] / size.z).clamp(0.0, 1.0) * 0.6, 0.0, 0.0])
         .collect();
-    shapes.push(Shape {
+    let edge = p.iter().map(|_| [-0.5, -0.4, 0.0, 0.0]).collect();
+    Shape {
         name: "table",
         positions: p,
         normals: n,
-        uvs: t.iter().map(|u| [u[0] * 3.0, u[1] * 2.4]).collect(),
+        // One tile of the cloth's texture over each face: its variation stays broad.
+        uvs: t,
         indices: i,
-        controls: [Some(pigment), None, None, None],
+        controls: [Some(pigment), None, Some(edge), None],
         material: 0,
-        translation: Vec3::new(0.0, -0.1, 0.0),
+        translation: translation + Vec3::new(0.0, -size.y * 0.5, 0.0),
         rotation: Quat::IDENTITY,
         proxy: None,
-    });
+    }
+}
+
+fn still_life_shapes() -> Vec<Shape> {
+    let mut shapes = vec![table(Vec3::new(7.0, 0.2, 5.5), Vec3::ZERO)];
     // Sphere: edge intensity grows towards the top, pigment density varies in bands, its
     // outline overlaps what lies behind it.
     let (p, n, t, i) = uv_sphere(1.0, 24, 48);
@@ -365,24 +382,207 @@ pub fn sphere_study_gltf_with(
     text
 }
 
-/// A 64×64 linen weave, tinted by the table's base colour factor; exercises the texture path.
-fn linen_png() -> Vec<u8> {
-    let img = image::RgbaImage::from_fn(64, 64, |x, y| {
-        let warp = ((x as f32 * 0.8).sin() * 0.5 + 0.5) * if (y / 2) % 2 == 0 { 1.0 } else { 0.6 };
-        let weft = ((y as f32 * 0.8).sin() * 0.5 + 0.5) * if (x / 2) % 2 == 0 { 0.6 } else { 1.0 };
-        let v = (200.0 + 55.0 * warp.max(weft)) as u8;
-        image::Rgba([v, v, v.saturating_sub(8), 255])
+/// Material 0 of the generated scenes: a plain cloth whose texture varies only slowly and
+/// faintly (±4 % in value, with a slight warm–cool shift, over features a quarter to a whole
+/// table wide). A photographic weave would be an edge field to watercolour's edge detection and
+/// speckle to oil's impasto; a painter lays in a table as one wash with gentle variation.
+fn tablecloth_material() -> Value {
+    json!({
+        "name": "tablecloth",
+        "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.78, 0.66, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0},
+        "extras": {"diffuse_factor": 0.7, "shade_override": true, "shade_color": [0.2, 0.19, 0.3], "specular_model": "none"}
+    })
+}
+
+/// The cloth's texture (128², seamless: every wave has a whole number of periods across it).
+fn tablecloth_png() -> Vec<u8> {
+    use std::f32::consts::TAU;
+    const SIZE: u32 = 128;
+    // (periods along x, along y, phase, amplitude).
+    let waves = [
+        (1.0, 0.0, 0.3, 0.45),
+        (0.0, 1.0, 1.9, 0.35),
+        (1.0, 1.0, 4.0, 0.3),
+        (2.0, -1.0, 2.6, 0.2),
+        (3.0, 1.0, 0.9, 0.12),
+    ];
+    let img = image::RgbaImage::from_fn(SIZE, SIZE, |x, y| {
+        let (fx, fy) = (x as f32 / SIZE as f32, y as f32 / SIZE as f32);
+        let wave = |k: usize| {
+            let (a, b, phase, amp): (f32, f32, f32, f32) = waves[k];
+            amp * (TAU * (a * fx + b * fy) + phase).sin()
+        };
+        let value: f32 = (0..waves.len()).map(wave).sum::<f32>() / 1.42;
+        let warmth = wave(1) - wave(3);
+        let v = 236.0 + 9.0 * value;
+        let channel = |shift: f32| (v + shift).round().clamp(0.0, 255.0) as u8;
+        image::Rgba([
+            channel(2.0 * warmth),
+            channel(0.0),
+            channel(-3.0 * warmth),
+            255,
+        ])
     });
     let mut bytes = Vec::new();
     let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
     let _ = image::ImageEncoder::write_image(
         encoder,
         img.as_raw(),
-        64,
-        64,
+        SIZE,
+        SIZE,
         image::ExtendedColorType::Rgba8,
     );
     bytes
+}
+
+fn float_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// The binary buffer, views, accessors, meshes and nodes of one generated glTF file (one
+/// buffer, embedded as a data URI).
+#[derive(Default)]
+struct GltfWriter {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    meshes: Vec<Value>,
+    nodes: Vec<Value>,
+}
+
+/// glTF's buffer view targets and component types.
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+const FLOAT: u32 = 5126;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
+
+impl GltfWriter {
+    fn view(&mut self, data: Vec<u8>, target: u32, stride: Option<usize>) -> usize {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
+        }
+        let mut view = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": data.len(), "target": target});
+        if let Some(s) = stride {
+            view["byteStride"] = json!(s);
+        }
+        self.bin.extend(data);
+        self.views.push(view);
+        self.views.len() - 1
+    }
+
+    /// A float accessor of `count` elements of `kind` in its own view; scalars get the
+    /// min/max that animation inputs need.
+    fn floats(&mut self, values: &[f32], kind: &str, count: usize, stride: Option<usize>) -> usize {
+        let v = self.view(float_bytes(values), ARRAY_BUFFER, stride);
+        let mut a = json!({"bufferView": v, "componentType": FLOAT, "count": count, "type": kind});
+        if kind == "SCALAR" {
+            let lo = values.iter().copied().fold(f32::MAX, f32::min);
+            let hi = values.iter().copied().fold(f32::MIN, f32::max);
+            a["min"] = json!([lo]);
+            a["max"] = json!([hi]);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// The shape's mesh and its node; returns the node's index.
+    fn shape(&mut self, shape: &Shape) -> usize {
+        let mut attributes = serde_json::Map::new();
+        let (mut min, mut max) = ([f32::MAX; 3], [f32::MIN; 3]);
+        for p in &shape.positions {
+            for c in 0..3 {
+                min[c] = min[c].min(p[c]);
+                max[c] = max[c].max(p[c]);
+            }
+        }
+        let count = shape.positions.len();
+        let v = self.view(
+            float_bytes(&shape.positions.concat()),
+            ARRAY_BUFFER,
+            Some(12),
+        );
+        self.accessors.push(json!({"bufferView": v, "componentType": FLOAT, "count": count, "type": "VEC3", "min": min, "max": max}));
+        attributes.insert("POSITION".into(), json!(self.accessors.len() - 1));
+        let normals = self.floats(&shape.normals.concat(), "VEC3", count, Some(12));
+        attributes.insert("NORMAL".into(), json!(normals));
+        let uvs = self.floats(&shape.uvs.concat(), "VEC2", count, Some(8));
+        attributes.insert("TEXCOORD_0".into(), json!(uvs));
+        for (c, name) in CONTROL_ATTRIBUTES.iter().enumerate() {
+            if let Some(values) = &shape.controls[c] {
+                let a = self.floats(&values.concat(), "VEC4", count, Some(16));
+                attributes.insert((*name).into(), json!(a));
+            }
+        }
+        // 16-bit indices where they suffice (every generated shape but a finer teapot).
+        let (idx, component): (Vec<u8>, u32) = if count <= usize::from(u16::MAX) {
+            let bytes = shape.indices.iter().flat_map(|i| (*i as u16).to_le_bytes());
+            (bytes.collect(), UNSIGNED_SHORT)
+        } else {
+            let bytes = shape.indices.iter().flat_map(|i| i.to_le_bytes());
+            (bytes.collect(), UNSIGNED_INT)
+        };
+        let v = self.view(idx, ELEMENT_ARRAY_BUFFER, None);
+        self.accessors.push(json!({"bufferView": v, "componentType": component, "count": shape.indices.len(), "type": "SCALAR"}));
+        self.meshes.push(json!({
+            "name": shape.name,
+            "primitives": [{"attributes": Value::Object(attributes), "indices": self.accessors.len() - 1, "material": shape.material}]
+        }));
+        let mut node = json!({
+            "name": shape.name,
+            "mesh": self.meshes.len() - 1,
+            "translation": shape.translation.to_array(),
+            "rotation": shape.rotation.to_array(),
+        });
+        if let Some(feather) = shape.proxy {
+            node["extras"] = json!({"proxy": true, "feather": feather});
+        }
+        self.nodes.push(node);
+        self.nodes.len() - 1
+    }
+
+    /// A camera node at `eye` looking at `target` (camera 0); returns the node's index.
+    fn camera(&mut self, eye: Vec3, target: Vec3) -> usize {
+        let view = glam::Mat4::look_at_rh(eye, target, Vec3::Y);
+        let (_, rot, _) = view.inverse().to_scale_rotation_translation();
+        self.nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": rot.to_array()}));
+        self.nodes.len() - 1
+    }
+
+    /// The document: `roots` are the scene's nodes; `rest` adds cameras, materials, textures
+    /// and whatever else the scene has.
+    fn finish(self, scene: &str, roots: Vec<usize>, rest: Value) -> String {
+        use base64::Engine;
+        let mut doc = json!({
+            "asset": {"version": "2.0", "generator": "atelier scene generator (src/scene/generate.rs)"},
+            "scene": 0,
+            "scenes": [{"name": scene, "nodes": roots}],
+            "nodes": self.nodes,
+            "meshes": self.meshes,
+        });
+        if let (Some(doc), Value::Object(rest)) = (doc.as_object_mut(), rest) {
+            doc.extend(rest);
+        }
+        doc["accessors"] = Value::Array(self.accessors);
+        doc["bufferViews"] = Value::Array(self.views);
+        doc["buffers"] = json!([{
+            "byteLength": self.bin.len(),
+            "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&self.bin))
+        }]);
+        let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+        text.push('\n');
+        text
+    }
+}
+
+/// The cloth's texture as the generated scenes' texture 0 (`textures`, `samplers`, `images`).
+fn tablecloth_texture() -> Value {
+    use base64::Engine;
+    json!({
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9729}],
+        "images": [{"name": "tablecloth", "uri": format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(tablecloth_png()))}],
+    })
 }
 
 /// The glTF JSON text of the still life (one file, buffer embedded as a data URI).
@@ -399,104 +599,15 @@ pub fn still_life_animated_gltf() -> String {
 }
 
 fn still_life(animated: bool) -> String {
-    use base64::Engine;
     let shapes = still_life_shapes();
-    let mut bin: Vec<u8> = Vec::new();
-    let mut views = Vec::new();
-    let mut accessors = Vec::new();
-    let mut push = |bin: &mut Vec<u8>,
-                    data: Vec<u8>,
-                    target: u32,
-                    stride: Option<usize>|
-     -> usize {
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
-        }
-        let mut view = json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len(), "target": target});
-        if let Some(s) = stride {
-            view["byteStride"] = json!(s);
-        }
-        bin.extend(data);
-        views.push(view);
-        views.len() - 1
-    };
-    let mut meshes = Vec::new();
-    let mut nodes = Vec::new();
-    for (k, shape) in shapes.iter().enumerate() {
-        let floats = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-        let mut attributes = serde_json::Map::new();
-        let (mut min, mut max) = ([f32::MAX; 3], [f32::MIN; 3]);
-        for p in &shape.positions {
-            for c in 0..3 {
-                min[c] = min[c].min(p[c]);
-                max[c] = max[c].max(p[c]);
-            }
-        }
-        let count = shape.positions.len();
-        let v = push(&mut bin, floats(&shape.positions.concat()), 34962, Some(12));
-        accessors.push(json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC3", "min": min, "max": max}));
-        attributes.insert("POSITION".into(), json!(accessors.len() - 1));
-        let v = push(&mut bin, floats(&shape.normals.concat()), 34962, Some(12));
-        accessors
-            .push(json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC3"}));
-        attributes.insert("NORMAL".into(), json!(accessors.len() - 1));
-        let v = push(&mut bin, floats(&shape.uvs.concat()), 34962, Some(8));
-        accessors
-            .push(json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC2"}));
-        attributes.insert("TEXCOORD_0".into(), json!(accessors.len() - 1));
-        for (c, name) in CONTROL_ATTRIBUTES.iter().enumerate() {
-            if let Some(values) = &shape.controls[c] {
-                let v = push(&mut bin, floats(&values.concat()), 34962, Some(16));
-                accessors.push(
-                    json!({"bufferView": v, "componentType": 5126, "count": count, "type": "VEC4"}),
-                );
-                attributes.insert((*name).into(), json!(accessors.len() - 1));
-            }
-        }
-        let idx: Vec<u8> = shape
-            .indices
-            .iter()
-            .flat_map(|i| (*i as u16).to_le_bytes())
-            .collect();
-        let v = push(&mut bin, idx, 34963, None);
-        accessors.push(json!({"bufferView": v, "componentType": 5123, "count": shape.indices.len(), "type": "SCALAR"}));
-        meshes.push(json!({
-            "name": shape.name,
-            "primitives": [{"attributes": Value::Object(attributes), "indices": accessors.len() - 1, "material": shape.material}]
-        }));
-        let mut node = json!({
-            "name": shape.name,
-            "mesh": k,
-            "translation": shape.translation.to_array(),
-            "rotation": shape.rotation.to_array(),
-        });
-        if let Some(feather) = shape.proxy {
-            node["extras"] = json!({"proxy": true, "feather": feather});
-        }
-        nodes.push(node);
-    }
+    let mut gltf = GltfWriter::default();
+    let mut roots: Vec<usize> = shapes.iter().map(|s| gltf.shape(s)).collect();
     let eye = Vec3::new(4.4, 4.6, 9.6);
     let target = Vec3::new(0.0, 0.6, -0.6);
-    let view = glam::Mat4::look_at_rh(eye, target, Vec3::Y);
-    let (_, rot, _) = view.inverse().to_scale_rotation_translation();
-    nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": rot.to_array()}));
-    let node_ids: Vec<usize> = (0..nodes.len()).collect();
+    let camera = gltf.camera(eye, target);
+    roots.push(camera);
     let mut animations = Vec::new();
     if animated {
-        let floats = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-        let mut accessor = |bin: &mut Vec<u8>, values: Vec<f32>, kind: &str, count: usize| {
-            let v = push(bin, floats(&values), 34962, None);
-            let mut a =
-                json!({"bufferView": v, "componentType": 5126, "count": count, "type": kind});
-            if kind == "SCALAR" {
-                let lo = values.iter().copied().fold(f32::MAX, f32::min);
-                let hi = values.iter().copied().fold(f32::MIN, f32::max);
-                a["min"] = json!([lo]);
-                a["max"] = json!([hi]);
-            }
-            accessors.push(a);
-            accessors.len() - 1
-        };
         let node_of = |name: &str| shapes.iter().position(|s| s.name == name).unwrap_or(0);
         let sphere = &shapes[node_of("sphere")];
         let bounce_times: Vec<f32> = (0..=8).map(|k| k as f32 * 0.25).collect();
@@ -527,23 +638,23 @@ fn still_life(animated: bool) -> String {
             [0.0; 3],
         ]
         .concat();
-        let t0 = accessor(&mut bin, bounce_times.clone(), "SCALAR", bounce_times.len());
-        let v0 = accessor(&mut bin, bounce, "VEC3", bounce_times.len());
-        let t1 = accessor(&mut bin, turn_times.clone(), "SCALAR", turn_times.len());
-        let v1 = accessor(&mut bin, turn, "VEC4", turn_times.len());
-        let t2 = accessor(&mut bin, dolly_times.clone(), "SCALAR", dolly_times.len());
-        let v2 = accessor(&mut bin, dolly, "VEC3", dolly_times.len() * 3);
+        let t0 = gltf.floats(&bounce_times, "SCALAR", bounce_times.len(), None);
+        let v0 = gltf.floats(&bounce, "VEC3", bounce_times.len(), None);
+        let t1 = gltf.floats(&turn_times, "SCALAR", turn_times.len(), None);
+        let v1 = gltf.floats(&turn, "VEC4", turn_times.len(), None);
+        let t2 = gltf.floats(&dolly_times, "SCALAR", dolly_times.len(), None);
+        let v2 = gltf.floats(&dolly, "VEC3", dolly_times.len() * 3, None);
         // Keyframed control values: a morph target on the vase's `_CTRL_PIGMENT` adds 1 to
         // its pigment density, its weight keyed 0 → 1 over the shot (glTF morph targets may
         // hold application-specific attributes).
         let vase = node_of("vase");
         let count = shapes[vase].positions.len();
         let deltas: Vec<f32> = (0..count).flat_map(|_| [0.0, 0.0, 1.0, 0.0]).collect();
-        let target = accessor(&mut bin, deltas, "VEC4", count);
-        meshes[vase]["primitives"][0]["targets"] = json!([{ "_CTRL_PIGMENT": target }]);
-        meshes[vase]["weights"] = json!([0.0]);
-        let t3 = accessor(&mut bin, vec![0.0, 2.0], "SCALAR", 2);
-        let v3 = accessor(&mut bin, vec![0.0, 1.0], "SCALAR", 2);
+        let morph = gltf.floats(&deltas, "VEC4", count, None);
+        gltf.meshes[vase]["primitives"][0]["targets"] = json!([{ "_CTRL_PIGMENT": morph }]);
+        gltf.meshes[vase]["weights"] = json!([0.0]);
+        let t3 = gltf.floats(&[0.0, 2.0], "SCALAR", 2, None);
+        let v3 = gltf.floats(&[0.0, 1.0], "SCALAR", 2, None);
         animations.push(json!({
             "name": "still_life_motion",
             "samplers": [
@@ -555,24 +666,19 @@ fn still_life(animated: bool) -> String {
             "channels": [
                 {"sampler": 0, "target": {"node": node_of("sphere"), "path": "translation"}},
                 {"sampler": 1, "target": {"node": node_of("box"), "path": "rotation"}},
-                {"sampler": 2, "target": {"node": shapes.len(), "path": "translation"}},
+                {"sampler": 2, "target": {"node": camera, "path": "translation"}},
                 {"sampler": 3, "target": {"node": vase, "path": "weights"}}
             ]
         }));
     }
-    let mut doc = json!({
-        "asset": {"version": "2.0", "generator": "atelier scene generator (src/scene/generate.rs)"},
-        "scene": 0,
-        "scenes": [{"name": "still_life", "nodes": node_ids}],
-        "nodes": nodes,
-        "meshes": meshes,
+    let mut rest = json!({
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.62, "znear": 0.5, "zfar": 40.0, "aspectRatio": 1.7778}}],
         "materials": [
-            {"name": "table_linen", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.62, 0.5, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}},
+            tablecloth_material(),
             {"name": "orange", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.32, 0.08, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.4},
              "extras": {"diffuse_factor": 0.6, "cangiante": 0.2, "cangiante_wrap": 1.0, "dilute": 0.6, "dilute_wrap": 1.0,
                         "shade_wrap": 0.4, "shade_color": [0.3, 0.06, 0.12], "specular_model": "blinn",
-                        "specular_roll_off": 0.25, "specular_diffusion": 0.3, "specular_transparency": 0.4,
+                        "specular_roll_off": 0.35, "specular_diffusion": 0.8, "specular_transparency": 0.7,
                         "noise": {"pigment.density": {"intensity": 25.0, "scale": 2.0, "mode": "3d"}}}},
             {"name": "blue_box", "pbrMetallicRoughness": {"baseColorFactor": [0.12, 0.25, 0.6, 1.0], "metallicFactor": 0.0},
              "extras": {"diffuse_factor": 0.5, "shade_override": true, "shade_color": [0.04, 0.06, 0.25], "dilute": 0.4, "dilute_wrap": 0.8}},
@@ -581,21 +687,17 @@ fn still_life(animated: bool) -> String {
                         "roll_off_u": 0.34, "roll_off_v": 0.05, "specular_transparency": 0.5}},
             {"name": "proxy", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0]}}
         ],
-        "textures": [{"source": 0, "sampler": 0}],
-        "samplers": [{"magFilter": 9729, "minFilter": 9729}],
-        "images": [{"name": "linen", "uri": format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(linen_png()))}],
-        "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{
-            "byteLength": bin.len(),
-            "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bin))
-        }],
     });
-    if animated {
-        doc["animations"] = Value::Array(animations);
-        doc["scenes"][0]["name"] = json!("still_life_animated");
+    if let (Some(rest), Value::Object(texture)) = (rest.as_object_mut(), tablecloth_texture()) {
+        rest.extend(texture);
     }
-    let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
-    text.push('\n');
-    text
+    if animated {
+        rest["animations"] = Value::Array(animations);
+    }
+    let name = if animated {
+        "still_life_animated"
+    } else {
+        "still_life"
+    };
+    gltf.finish(name, roots, rest)
 }

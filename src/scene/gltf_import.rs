@@ -28,7 +28,8 @@ fn err(file: &str, what: impl Into<String>) -> SceneError {
 /// Imports a glTF file as it is, without its art-direction sidecar (see [`super::load`]).
 pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
     let shown = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| err(&shown, format!("cannot read scene: {e}")))?;
+    let bytes = crate::input_file::read(path, crate::input_file::MAX_BINARY_BYTES)
+        .map_err(|e| err(&shown, format!("cannot read scene: {e}")))?;
     let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_from_bytes(&bytes, &folder, &shown)
 }
@@ -272,7 +273,20 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
                 }
                 None => {
                     let path = external(folder, uri, file)?;
-                    std::fs::read(&path).map_err(|e| {
+                    let declared = b.length() as u64;
+                    if declared > crate::input_file::MAX_BINARY_BYTES {
+                        return Err(err(
+                            file,
+                            format!(
+                                "buffer {} declares {declared} bytes; the limit is {}",
+                                b.index(),
+                                crate::input_file::MAX_BINARY_BYTES
+                            ),
+                        ));
+                    }
+                    // Only the declared bytes are read: a larger file (or one that keeps
+                    // growing) is never read past what the accessors can use.
+                    crate::input_file::read_prefix(&path, declared).map_err(|e| {
                         err(
                             file,
                             format!("buffer {}: cannot read {}: {e}", b.index(), path.display()),
@@ -322,9 +336,9 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
                 Some(r) => r.map_err(|e| err(file, format!("{what}: bad base64 data: {e}")))?,
                 None => {
                     let path = external(folder, uri, file)?;
-                    std::fs::read(&path).map_err(|e| {
-                        err(file, format!("{what}: cannot read {}: {e}", path.display()))
-                    })?
+                    crate::input_file::read(&path, crate::input_file::MAX_BINARY_BYTES).map_err(
+                        |e| err(file, format!("{what}: cannot read {}: {e}", path.display())),
+                    )?
                 }
             },
         };
@@ -401,6 +415,7 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
         .default_scene()
         .or_else(|| doc.scenes().next())
         .ok_or_else(|| err(file, "the file has no scene"))?;
+    count_instances(doc, &scene, file)?;
     // Depth-first in file order (the stack holds siblings reversed). Every visit is one
     // instance in the rig, so a node reached twice is animated in both places.
     let mut rig_nodes: Vec<super::animation::Node> = Vec::new();
@@ -609,6 +624,116 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
             .map(|w| format!("{file}: {w}"))
             .collect(),
     })
+}
+
+/// More instances than this (node visits, a child listed twice counting twice) is refused.
+const MAX_INSTANCES: u64 = 100_000;
+/// Deepest node hierarchy accepted.
+const MAX_DEPTH: usize = 256;
+
+/// What expanding a node costs: its instances and the vertices they read.
+#[derive(Clone, Copy, Default)]
+struct Expansion {
+    instances: u64,
+    vertices: u64,
+}
+
+/// Counts the instances and vertices the scene expands to before anything is expanded: a node
+/// that lists the same child twice doubles its subtree, so a few dozen nodes can describe
+/// billions of instances. Each node is counted once (memoized), so counting is linear in the
+/// file.
+fn count_instances(
+    doc: &gltf::Document,
+    scene: &gltf::Scene,
+    file: &str,
+) -> Result<(), SceneError> {
+    let nodes: Vec<gltf::Node> = doc.nodes().collect();
+    let mut memo: Vec<Option<Expansion>> = vec![None; nodes.len()];
+    let mut on_path = vec![false; nodes.len()];
+    let mut total = Expansion::default();
+    for root in scene.nodes() {
+        let e = expansion(&nodes, root.index(), 0, &mut memo, &mut on_path, file)?;
+        total.instances = total.instances.saturating_add(e.instances);
+        total.vertices = total.vertices.saturating_add(e.vertices);
+    }
+    check_expansion(total, &format!("scene {}", scene.index()), file)
+}
+
+fn check_expansion(e: Expansion, what: &str, file: &str) -> Result<(), SceneError> {
+    if e.instances > MAX_INSTANCES {
+        return Err(err(
+            file,
+            format!(
+                "{what} expands to {} node instances (a child listed n times is instanced n \
+                 times); the limit is {MAX_INSTANCES}",
+                e.instances
+            ),
+        ));
+    }
+    if e.vertices > MAX_ELEMENTS as u64 {
+        return Err(err(
+            file,
+            format!(
+                "{what} expands to {} vertices over its instances; the limit is {MAX_ELEMENTS}",
+                e.vertices
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn expansion(
+    nodes: &[gltf::Node],
+    index: usize,
+    depth: usize,
+    memo: &mut [Option<Expansion>],
+    on_path: &mut [bool],
+    file: &str,
+) -> Result<Expansion, SceneError> {
+    if let Some(e) = memo[index] {
+        return Ok(e);
+    }
+    let node = &nodes[index];
+    let shown = match node.name() {
+        Some(name) => format!("node {index} `{name}`"),
+        None => format!("node {index}"),
+    };
+    if on_path[index] {
+        return Err(err(
+            file,
+            format!("the node hierarchy is cyclic ({shown} is its own descendant)"),
+        ));
+    }
+    if depth > MAX_DEPTH {
+        return Err(err(
+            file,
+            format!("the node hierarchy is too deep ({shown} is below {MAX_DEPTH} levels)"),
+        ));
+    }
+    on_path[index] = true;
+    let own_vertices: u64 = node.mesh().map_or(0, |mesh| {
+        mesh.primitives()
+            .filter_map(|p| p.get(&gltf::Semantic::Positions))
+            // An absurd count is refused with its accessor named when the primitive is read.
+            .map(|a| a.count())
+            .filter(|count| *count <= MAX_ELEMENTS)
+            .map(|count| count as u64)
+            .sum()
+    });
+    let mut e = Expansion {
+        instances: 1,
+        vertices: own_vertices,
+    };
+    for child in node.children() {
+        let c = expansion(nodes, child.index(), depth + 1, memo, on_path, file)?;
+        e.instances = e.instances.saturating_add(c.instances);
+        e.vertices = e.vertices.saturating_add(c.vertices);
+        // Named at the first (deepest) node over the limit: that is where the doubling shows.
+        check_expansion(e, &shown, file)?;
+    }
+    on_path[index] = false;
+    memo[index] = Some(e);
+    Ok(e)
 }
 
 fn read_primitive(
@@ -861,8 +986,28 @@ fn read_animations(
             .unwrap_or_else(|| format!("animation {}", anim.index()));
         let mut channels = Vec::new();
         let mut weights = Vec::new();
+        // The `gltf` crate validates a channel's sampler index but not its target node, and
+        // `Target::node` unwraps: the index is checked against the document's JSON first.
+        let node_count = doc.as_json().nodes.len();
+        let raw_channels = doc
+            .as_json()
+            .animations
+            .get(anim.index())
+            .map(|a| a.channels.as_slice())
+            .unwrap_or_default();
         for (c, channel) in anim.channels().enumerate() {
             let at = |what: &str| format!("animation `{name}` channel {c}: {what}");
+            if let Some(raw) = raw_channels.get(c)
+                && raw.target.node.value() >= node_count
+            {
+                return Err(err(
+                    file,
+                    at(&format!(
+                        "target node {} does not exist (the file has {node_count} node(s))",
+                        raw.target.node.value()
+                    )),
+                ));
+            }
             let property = match channel.target().property() {
                 gltf::animation::Property::Translation => Property::Translation,
                 gltf::animation::Property::Rotation => Property::Rotation,

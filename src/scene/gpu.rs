@@ -29,6 +29,16 @@ struct FrameUniform {
     shadow_from_view: [[f32; 4]; 4],
     /// x: shadows on, y: depth bias, z: shadow-map texel size
     shadow: [f32; 4],
+    /// The style's material overrides (`material::MaterialOverrides`): rgb tint, a its mix.
+    override_tint: [f32; 4],
+    /// rgb: C_s; a: its mix.
+    override_shade_color: [f32; 4],
+    /// d_f, s_w, c, d.
+    override_terms: [f32; 4],
+    /// The mixes of `override_terms`.
+    override_mixes: [f32; 4],
+    /// x: specular transparency, y: its mix.
+    override_specular: [f32; 4],
 }
 
 /// Side of the key light's shadow map.
@@ -709,6 +719,7 @@ impl SceneGpu {
         let light_clip_from_world = light_matrix(key_kind, key_pos, key_dir, self.bounds);
         let shadow_matrix = light_clip_from_world.unwrap_or(Mat4::IDENTITY);
         let shadows = shadows_on && light_clip_from_world.is_some();
+        let o = super::material::MaterialOverrides::from_params(params);
         let frame = FrameUniform {
             clip_from_world: (proj * view).to_cols_array_2d(),
             view_from_world: view.to_cols_array_2d(),
@@ -725,6 +736,26 @@ impl SceneGpu {
                 f32::from(u8::from(shadows)),
                 0.002,
                 1.0 / SHADOW_SIZE as f32,
+                0.0,
+            ],
+            override_tint: [o.tint[0], o.tint[1], o.tint[2], o.tint_mix],
+            override_shade_color: [
+                o.shade_color[0],
+                o.shade_color[1],
+                o.shade_color[2],
+                o.shade_color_mix,
+            ],
+            override_terms: [o.diffuse_factor, o.shade_wrap, o.cangiante, o.dilute],
+            override_mixes: [
+                o.diffuse_factor_mix,
+                o.shade_wrap_mix,
+                o.cangiante_mix,
+                o.dilute_mix,
+            ],
+            override_specular: [
+                o.specular_transparency,
+                o.specular_transparency_mix,
+                0.0,
                 0.0,
             ],
         };

@@ -356,3 +356,127 @@ impl ChannelNoise {
         })
     }
 }
+
+/// The style's material overrides: parameters of the `scene` kind that move the painterly
+/// material of every object towards one value (thesis 5.4 and 6.3: a style adjusts the
+/// materials, e.g. charcoal's black tint and higher diffuse factor). Each override is a value
+/// and a mix: 0 keeps every object's own value (the default, so scenes render as authored),
+/// 1 gives every object the style's value, in between blends linearly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaterialOverrides {
+    /// Multiplied into the base colour: C' = C · ((1 − m) + m · tint).
+    pub tint: [f32; 3],
+    pub tint_mix: f32,
+    /// d_f of eq. 4.1.
+    pub diffuse_factor: f32,
+    pub diffuse_factor_mix: f32,
+    /// s_w of eq. 4.3.
+    pub shade_wrap: f32,
+    pub shade_wrap_mix: f32,
+    /// C_s of eqs. 4.2 and 4.4.
+    pub shade_color: [f32; 3],
+    pub shade_color_mix: f32,
+    /// c of eq. 4.7.
+    pub cangiante: f32,
+    pub cangiante_mix: f32,
+    /// d of eq. 4.8.
+    pub dilute: f32,
+    pub dilute_mix: f32,
+    /// 0 full highlight, 1 none.
+    pub specular_transparency: f32,
+    pub specular_transparency_mix: f32,
+}
+
+/// The override parameters of the `scene` kind: (value, mix) names, in
+/// [`MaterialOverrides`] order. `nodes/scene/scene.ron` declares them.
+pub const OVERRIDES: [(&str, &str); 7] = [
+    ("tint", "tint_mix"),
+    ("diffuse_factor", "diffuse_factor_mix"),
+    ("shade_wrap", "shade_wrap_mix"),
+    ("shade_color", "shade_color_mix"),
+    ("cangiante", "cangiante_mix"),
+    ("dilute", "dilute_mix"),
+    ("specular_transparency", "specular_transparency_mix"),
+];
+
+impl Default for MaterialOverrides {
+    /// The descriptor's defaults: every mix 0, so nothing changes.
+    fn default() -> Self {
+        MaterialOverrides {
+            tint: [1.0; 3],
+            tint_mix: 0.0,
+            diffuse_factor: 0.8,
+            diffuse_factor_mix: 0.0,
+            shade_wrap: 0.0,
+            shade_wrap_mix: 0.0,
+            shade_color: [0.0; 3],
+            shade_color_mix: 0.0,
+            cangiante: 0.0,
+            cangiante_mix: 0.0,
+            dilute: 0.0,
+            dilute_mix: 0.0,
+            specular_transparency: 1.0,
+            specular_transparency_mix: 0.0,
+        }
+    }
+}
+
+impl MaterialOverrides {
+    /// Reads the overrides from a scene node's resolved parameters; a missing or mistyped
+    /// value keeps its default (the compiler has validated them against the descriptor). Mixes
+    /// are clamped to [0, 1] and non-finite values ignored, so no value reaches the shader as
+    /// NaN.
+    pub fn from_params(
+        params: &std::collections::BTreeMap<String, crate::graph::ParamValue>,
+    ) -> MaterialOverrides {
+        use crate::graph::ParamValue;
+        let number = |name: &str, default: f32| match params.get(name) {
+            Some(ParamValue::Number(v)) if v.is_finite() => *v as f32,
+            _ => default,
+        };
+        let mix = |name: &str| number(name, 0.0).clamp(0.0, 1.0);
+        let color = |name: &str, default: [f32; 3]| match params.get(name) {
+            Some(ParamValue::Vector(v))
+                if v.len() >= 3 && v.iter().take(3).all(|x| x.is_finite()) =>
+            {
+                [v[0] as f32, v[1] as f32, v[2] as f32]
+            }
+            _ => default,
+        };
+        let d = MaterialOverrides::default();
+        MaterialOverrides {
+            tint: color("tint", d.tint),
+            tint_mix: mix("tint_mix"),
+            diffuse_factor: number("diffuse_factor", d.diffuse_factor),
+            diffuse_factor_mix: mix("diffuse_factor_mix"),
+            shade_wrap: number("shade_wrap", d.shade_wrap),
+            shade_wrap_mix: mix("shade_wrap_mix"),
+            shade_color: color("shade_color", d.shade_color),
+            shade_color_mix: mix("shade_color_mix"),
+            cangiante: number("cangiante", d.cangiante),
+            cangiante_mix: mix("cangiante_mix"),
+            dilute: number("dilute", d.dilute),
+            dilute_mix: mix("dilute_mix"),
+            specular_transparency: number("specular_transparency", d.specular_transparency),
+            specular_transparency_mix: mix("specular_transparency_mix"),
+        }
+    }
+
+    /// The mixes in [`OVERRIDES`] order.
+    pub fn mixes(&self) -> [f32; 7] {
+        [
+            self.tint_mix,
+            self.diffuse_factor_mix,
+            self.shade_wrap_mix,
+            self.shade_color_mix,
+            self.cangiante_mix,
+            self.dilute_mix,
+            self.specular_transparency_mix,
+        ]
+    }
+
+    /// Whether no override changes anything (every mix 0).
+    pub fn is_identity(&self) -> bool {
+        self.mixes().iter().all(|m| *m == 0.0)
+    }
+}

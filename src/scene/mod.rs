@@ -8,6 +8,7 @@ mod gltf_import;
 pub mod gpu;
 pub mod material;
 pub mod variant;
+pub mod view;
 
 pub use gltf_import::{SceneError, load_from_bytes, load_gltf};
 

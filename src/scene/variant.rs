@@ -120,7 +120,7 @@ pub fn module(
     if let Some(m) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
         return Ok(m);
     }
-    let source = std::fs::read_to_string(file)
+    let source = crate::input_file::read_to_string(file)
         .map_err(|e| format!("{}: cannot read the scene shader: {e}", file.display()))?;
     let mut library = ShaderLibrary::load(shaders_root).map_err(|d| {
         d.iter()

@@ -9,3 +9,4 @@ for style in watercolor oil charcoal; do
     ./target/release/atelier render "graphs/$style.ron" --scene assets/scenes/sphere_study.gltf \
         --size 240x240 -o "docs/images/styles/${style}_sphere.png"
 done
+./target/release/atelier render graphs/oil_kuwahara.ron --size 480x270 -o docs/images/styles/oil_kuwahara.png
