@@ -219,8 +219,13 @@ fn missing_shader_and_bad_default_are_descriptor_errors() {
 }
 
 /// The first shader diagnostic of a project, as a value.
-fn shader_diagnostic(dir: &Path) -> atelier::registry::ShaderDiagnostic {
-    Registry::load(dir)
+/// The shader diagnostic of the `tint` kind (DESCRIPTOR) written with `shader` in a fresh
+/// project.
+fn tint_diagnostic(shader: &str) -> atelier::registry::ShaderDiagnostic {
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
+    write(dir.path(), "shaders/util/tint.wgsl", shader);
+    Registry::load(dir.path())
         .errors
         .iter()
         .find_map(|e| match e {
@@ -232,15 +237,12 @@ fn shader_diagnostic(dir: &Path) -> atelier::registry::ShaderDiagnostic {
 
 #[test]
 fn wrong_return_type_names_both_types_at_the_return_statement() {
-    let dir = common::temp_project();
-    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
     // The returned value is computed on the `let` line (9); the mistake is the `return` (10).
     let shader = SHADER.replace(
         "    return textureLoad(color, vec2<i32>(pos.xy), 0) * params.amount;",
         "    let c = textureLoad(color, vec2<i32>(pos.xy), 0).rgb * params.amount;\n    return c;",
     );
-    write(dir.path(), "shaders/util/tint.wgsl", &shader);
-    let diag = shader_diagnostic(dir.path());
+    let diag = tint_diagnostic(&shader);
     assert_eq!(diag.file, "shaders/util/tint.wgsl");
     assert_eq!(diag.line, Some(10), "{diag}");
     assert_eq!(diag.col, Some(5), "{diag}");
@@ -253,16 +255,13 @@ fn wrong_return_type_names_both_types_at_the_return_statement() {
 
 #[test]
 fn wrong_return_type_in_a_helper_names_imported_types_as_written() {
-    let dir = common::temp_project();
-    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
     // A helper returning the imported `Frame` struct where it declares a vec4: the type is
     // named as the author wrote it, not with naga_oil's module decoration.
     let shader = format!(
         "#import atelier::frame::frame\n\nfn gain() -> vec4<f32> {{\n    return frame;\n}}\n{}",
         SHADER.replace("* params.amount;", "* params.amount * gain();")
     );
-    write(dir.path(), "shaders/util/tint.wgsl", &shader);
-    let diag = shader_diagnostic(dir.path());
+    let diag = tint_diagnostic(&shader);
     assert_eq!(diag.line, Some(4), "{diag}");
     assert_eq!(
         diag.message,
@@ -272,14 +271,7 @@ fn wrong_return_type_in_a_helper_names_imported_types_as_written() {
 
 #[test]
 fn conflicting_bindings_are_named_with_their_numbers() {
-    let dir = common::temp_project();
-    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
-    write(
-        dir.path(),
-        "shaders/util/tint.wgsl",
-        &SHADER.replace("@binding(1) var color", "@binding(0) var color"),
-    );
-    let diag = shader_diagnostic(dir.path());
+    let diag = tint_diagnostic(&SHADER.replace("@binding(1) var color", "@binding(0) var color"));
     assert_eq!(diag.line, Some(5), "{diag}");
     assert_eq!(
         diag.message,
@@ -290,14 +282,11 @@ fn conflicting_bindings_are_named_with_their_numbers() {
 
 #[test]
 fn misspelled_import_is_reported_at_the_import_line() {
-    let dir = common::temp_project();
-    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
     let shader = format!(
         "#import atelier::color::lumaa\n{}",
         SHADER.replace("* params.amount;", "* lumaa(vec3<f32>(params.amount));")
     );
-    write(dir.path(), "shaders/util/tint.wgsl", &shader);
-    let diag = shader_diagnostic(dir.path());
+    let diag = tint_diagnostic(&shader);
     assert_eq!((diag.line, diag.col), (Some(1), Some(25)), "{diag}");
     assert_eq!(
         diag.message,
@@ -306,12 +295,7 @@ fn misspelled_import_is_reported_at_the_import_line() {
 
     // In a braced list, the column is the misspelled item's.
     let braced = "#import atelier::sampling::{load_uv, sample_bilinearr}\n";
-    write(
-        dir.path(),
-        "shaders/util/tint.wgsl",
-        &format!("{braced}{SHADER}"),
-    );
-    let diag = shader_diagnostic(dir.path());
+    let diag = tint_diagnostic(&format!("{braced}{SHADER}"));
     let col = braced.find("sample_bilinearr").unwrap() + 1;
     assert_eq!((diag.line, diag.col), (Some(1), Some(col)), "{diag}");
     assert!(
@@ -321,6 +305,8 @@ fn misspelled_import_is_reported_at_the_import_line() {
 
     // Correct imports of every form load.
     let good = "#import atelier::sampling::{load_uv, sample_bilinear as bilinear}\n#import atelier::frame::frame\n";
+    let dir = common::temp_project();
+    write(dir.path(), "nodes/util/tint.ron", DESCRIPTOR);
     write(
         dir.path(),
         "shaders/util/tint.wgsl",

@@ -206,15 +206,20 @@ fn scene_pass_fills_depth_normals_and_control_maps() {
     assert!(min < -0.3, "min edge intensity {min}");
 }
 
-#[test]
-fn scenes_compile_only_the_material_features_they_use() {
-    use atelier::scene::variant::{SceneFeatures, module};
-    let still_life = load_from_bytes(
+/// The generated still life, imported.
+fn still_life() -> atelier::scene::Scene {
+    load_from_bytes(
         generate::still_life_gltf().as_bytes(),
         Path::new("."),
         "still_life.gltf",
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn scenes_compile_only_the_material_features_they_use() {
+    use atelier::scene::variant::{SceneFeatures, module};
+    let still_life = still_life();
     assert_eq!(
         SceneFeatures::of(&still_life).key(),
         "specular+ward+noise+proxy"
@@ -1001,12 +1006,7 @@ fn teapot_controls_and_its_proxy_reach_the_control_maps() {
 fn the_still_life_tablecloth_is_no_edge_field() {
     // A painter lays the table in as one wash: its texture varies slowly and faintly, so
     // neither edge detection nor impasto finds structure in it.
-    let scene = load_from_bytes(
-        generate::still_life_gltf().as_bytes(),
-        Path::new("."),
-        "still_life.gltf",
-    )
-    .unwrap();
+    let scene = still_life();
     let table = scene.meshes.iter().find(|m| m.name == "table").unwrap();
     let material = &scene.materials[table.material.unwrap()];
     let texture = &scene.textures[material.base_color_texture.unwrap()];
