@@ -60,11 +60,11 @@ fn median_frame_ms(n: usize) -> Frames {
         .build_eframe(move |cc| {
             let state = cc.wgpu_render_state.as_ref().expect("wgpu render state");
             let mut app = EditorApp::new(state, options).expect("editor opens");
-            app.thumbnails = false;
+            app.set_thumbnails(false);
             app
         });
     let _ = h.try_run();
-    let adapter = h.state().renderer.ctx.adapter_name();
+    let adapter = h.state().renderer().ctx.adapter_name();
     let measure = |h: &mut Harness<EditorApp>| {
         for _ in 0..5 {
             h.step();
@@ -78,14 +78,16 @@ fn median_frame_ms(n: usize) -> Frames {
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
         times.sort_by(f64::total_cmp);
-        (times[times.len() / 2], h.state().canvas.present_count())
+        (times[times.len() / 2], h.state().canvas().present_count())
     };
     // Working view: 1:1 zoom on the first columns, the same area for every graph size.
-    h.state_mut().canvas.look_at(egui::pos2(600.0, 700.0), 1.0);
+    h.state_mut()
+        .canvas_mut()
+        .look_at(egui::pos2(600.0, 700.0), 1.0);
     let (working, drawn) = measure(&mut h);
     // The whole graph in view.
     let whole_graph = graph_of(&h);
-    h.state_mut().canvas.fit(&whole_graph);
+    h.state_mut().canvas_mut().fit(&whole_graph);
     let (whole, _) = measure(&mut h);
     Frames {
         nodes,
@@ -97,7 +99,7 @@ fn median_frame_ms(n: usize) -> Frames {
 }
 
 fn graph_of(h: &Harness<EditorApp>) -> Graph {
-    h.state().doc.graph().clone()
+    h.state().doc().graph().clone()
 }
 
 struct Frames {

@@ -1,6 +1,6 @@
 //! Regenerates the project's generated files: `cargo run --example generate_assets`.
 //! - `assets/scenes/*.gltf` from the scene generator, and the teapot's art-direction sidecar
-//!   (`tests/scene.rs` checks the shipped files equal the generator's output);
+//!   (`tests/it/scene.rs` checks the shipped files equal the generator's output);
 //! - `assets/substrates/*.png`: the shipped papers (1024², seamless, 16-bit height);
 //! - `graphs/*.ron` rewritten in canonical form (sorted, one node per line).
 //!
@@ -39,7 +39,7 @@ fn main() -> ExitCode {
     ];
     for (rel, text) in scenes {
         let path = root.join(rel);
-        if let Err(e) = atelier::graph::write_atomically(&path, text.as_bytes()) {
+        if let Err(e) = atelier::files::write_atomically(&path, text.as_bytes()) {
             eprintln!("error: {}: {e}", path.display());
             return ExitCode::FAILURE;
         }
@@ -68,7 +68,7 @@ fn main() -> ExitCode {
         );
     }
     let mut graphs = Vec::new();
-    atelier::registry::collect_files(&root.join("graphs"), "ron", &mut graphs);
+    atelier::files::collect_files(&root.join("graphs"), "ron", &mut graphs);
     for path in graphs {
         match atelier::graph::load(&path).and_then(|g| atelier::graph::save(&g, &path)) {
             Ok(()) => println!("canonical {}", path.display()),

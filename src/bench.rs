@@ -121,39 +121,7 @@ pub fn bench(
         ..Default::default()
     };
     let (plan, frame) = frame_times(renderer, project, graph, &request, o.warmup, frames)?;
-
-    // Per pass: GPU timestamps when available, else one submission and wait per pass.
-    let timed = RenderRequest {
-        timing: Timing::Gpu,
-        ..request.clone()
-    };
-    let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); plan.passes.len()];
-    let mut used_gpu = true;
-    for _ in 0..frames {
-        let stats = renderer
-            .execute(project, graph, &timed, &plan)
-            .map_err(|e| e.to_string())?;
-        for (i, p) in stats.passes.iter().enumerate() {
-            match (p.gpu_ms, p.cpu_ms) {
-                (Some(g), _) => per_pass[i].push(g),
-                (None, Some(c)) => {
-                    used_gpu = false;
-                    per_pass[i].push(c)
-                }
-                (None, None) => per_pass[i].push(0.0),
-            }
-        }
-    }
-    let passes = plan
-        .passes
-        .iter()
-        .zip(per_pass)
-        .map(|(p, samples)| PassCost {
-            pass: p.label(),
-            kind: p.kind.clone(),
-            time: Spread::of(samples),
-        })
-        .collect();
+    let (passes, used_gpu) = pass_costs(renderer, project, graph, &request, &plan, frames)?;
 
     // The trivial pass: a constant colour at the same size.
     let mut trivial = Graph::new("trivial pass");
@@ -175,20 +143,7 @@ pub fn bench(
         frames,
     )?;
 
-    // An intermediate target: the scene's colour, else the first pass's first output.
-    let intermediate = graph
-        .graph
-        .nodes
-        .iter()
-        .find(|(_, n)| n.kind == "scene")
-        .map(|(id, _)| format!("{id}.color"))
-        .or_else(|| {
-            plan.passes
-                .first()
-                .and_then(|p| p.writes.first())
-                .map(|w| plan.resources[w.resource].name.clone())
-                .filter(|n| !n.contains('#'))
-        });
+    let intermediate = intermediate_target(graph, &plan);
     let mut intermediate_frame = None;
     if let Some(t) = &intermediate {
         let req = RenderRequest {
@@ -225,6 +180,68 @@ pub fn bench(
         intermediate,
         intermediate_frame,
     })
+}
+
+/// The time of every pass over `frames` frames: GPU timestamps when available, else one
+/// submission and wait per pass; and whether every time came from timestamps.
+fn pass_costs(
+    renderer: &mut Renderer,
+    project: &Project,
+    graph: &LoadedGraph,
+    request: &RenderRequest,
+    plan: &Plan,
+    frames: usize,
+) -> Result<(Vec<PassCost>, bool), String> {
+    let timed = RenderRequest {
+        timing: Timing::Gpu,
+        ..request.clone()
+    };
+    let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); plan.passes.len()];
+    let mut used_gpu = true;
+    for _ in 0..frames {
+        let stats = renderer
+            .execute(project, graph, &timed, plan)
+            .map_err(|e| e.to_string())?;
+        for (i, p) in stats.passes.iter().enumerate() {
+            match (p.gpu_ms, p.cpu_ms) {
+                (Some(g), _) => per_pass[i].push(g),
+                (None, Some(c)) => {
+                    used_gpu = false;
+                    per_pass[i].push(c)
+                }
+                (None, None) => per_pass[i].push(0.0),
+            }
+        }
+    }
+    let passes = plan
+        .passes
+        .iter()
+        .zip(per_pass)
+        .map(|(p, samples)| PassCost {
+            pass: p.label(),
+            kind: p.kind.clone(),
+            time: Spread::of(samples),
+        })
+        .collect();
+    Ok((passes, used_gpu))
+}
+
+/// The intermediate target viewed: the scene's colour, else the first pass's first output
+/// unless that is an internal target (`node.socket#internal`) rather than a socket.
+fn intermediate_target(graph: &LoadedGraph, plan: &Plan) -> Option<String> {
+    graph
+        .graph
+        .nodes
+        .iter()
+        .find(|(_, n)| n.kind == "scene")
+        .map(|(id, _)| format!("{id}.color"))
+        .or_else(|| {
+            plan.passes
+                .first()
+                .and_then(|p| p.writes.first())
+                .map(|w| plan.resources[w.resource].name.clone())
+                .filter(|n| !n.contains('#'))
+        })
 }
 
 impl BenchReport {

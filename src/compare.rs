@@ -22,6 +22,25 @@ pub enum CompareError {
     Size { rw: u32, rh: u32, tw: u32, th: u32 },
     #[error("{path}: cannot read image: {why}")]
     Read { path: String, why: String },
+    #[error("{path}: image buffer has the wrong size")]
+    BufferSize { path: String },
+    #[error("{path}: cannot encode PNG: {source}")]
+    Encode {
+        path: String,
+        source: image::ImageError,
+    },
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+/// For front ends that still report errors as text.
+impl From<CompareError> for String {
+    fn from(e: CompareError) -> String {
+        e.to_string()
+    }
 }
 
 /// Compares two RGB8 images (3 bytes per pixel, sRGB).
@@ -68,7 +87,7 @@ pub fn compare_rgb8(
 /// Reads an image file as RGB8 (alpha dropped).
 pub fn read_rgb8(path: &std::path::Path) -> Result<(Vec<u8>, u32, u32), CompareError> {
     // Checked before opening: opening a FIFO blocks, and a device reads without end.
-    crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES).map_err(|e| {
+    crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES).map_err(|e| {
         CompareError::Read {
             path: path.display().to_string(),
             why: e.to_string(),
@@ -102,15 +121,21 @@ pub fn write_rgb_png(
     rgb: &[u8],
     width: u32,
     height: u32,
-) -> Result<(), String> {
+) -> Result<(), CompareError> {
+    let shown = || path.display().to_string();
     let img = image::RgbImage::from_raw(width, height, rgb.to_vec())
-        .ok_or_else(|| format!("{}: image buffer has the wrong size", path.display()))?;
+        .ok_or_else(|| CompareError::BufferSize { path: shown() })?;
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),
         image::ImageFormat::Png,
     )
-    .map_err(|e| format!("{}: cannot encode PNG: {e}", path.display()))?;
-    crate::graph::write_atomically(path, &bytes)
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    .map_err(|source| CompareError::Encode {
+        path: shown(),
+        source,
+    })?;
+    crate::files::write_atomically(path, &bytes).map_err(|source| CompareError::Write {
+        path: shown(),
+        source,
+    })
 }

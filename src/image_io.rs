@@ -102,7 +102,7 @@ pub fn write_image(
 ) -> Result<(), ImageError> {
     let path = path.as_ref();
     let format = check_output_path(path)?;
-    let tmp = crate::graph::file_sibling_temp(path);
+    let tmp = crate::files::sibling_temp(path);
     let result = match format {
         image::ImageFormat::Png => {
             let buf = image::RgbaImage::from_raw(image.width, image.height, to_rgba8(image, ty))
@@ -131,7 +131,7 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Opens and decodes an image file, refusing sizes outside 1..=MAX_IMAGE_SIDE before decoding.
 fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
     // Checked before opening: opening a FIFO blocks, and a device reads without end.
-    crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES)
+    crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES)
         .map_err(|e| err(path, format!("cannot open image: {e}")))?;
     let open = || {
         image::ImageReader::open(path)
@@ -304,7 +304,7 @@ pub fn write_multilayer_exr(
         ImageAttributes::new(IntegerBounds::from_dimensions((w, h))),
         Layers::from_vec(layers),
     );
-    let tmp = crate::graph::file_sibling_temp(path);
+    let tmp = crate::files::sibling_temp(path);
     if let Err(e) = image.write().to_file(&tmp) {
         let _ = std::fs::remove_file(&tmp);
         return Err(err(path, format!("cannot write EXR: {e}")));

@@ -21,10 +21,10 @@ pub mod cli;
 pub mod compare;
 pub mod compile;
 pub mod editor;
+pub mod files;
 pub mod gpu;
 pub mod graph;
 pub mod image_io;
-pub mod input_file;
 pub mod look;
 pub mod preset;
 pub mod project;
@@ -34,3 +34,8 @@ pub mod render;
 pub mod scene;
 pub mod sequence;
 pub mod substrate;
+
+/// The README's library example, compiled as a doc test so it stays true.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

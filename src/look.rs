@@ -101,13 +101,13 @@ impl DepthMap {
     /// Reads the first channel of a float image (an EXR written by `render --target
     /// scene.depth`).
     pub fn read(path: &Path) -> Result<Self, LookError> {
-        crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES).map_err(
-            |e| LookError::Read {
+        crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES).map_err(|e| {
+            LookError::Read {
                 path: path.display().to_string(),
                 what: "the depth target",
                 why: e.to_string(),
-            },
-        )?;
+            }
+        })?;
         let img = image::open(path).map_err(|e| LookError::Read {
             path: path.display().to_string(),
             what: "the depth target",
@@ -241,7 +241,7 @@ impl LookMeasures {
 /// Reads an image file as 8-bit RGB (alpha dropped, as a viewer of the PNG on white would
 /// not do, but as `look.py` does: the renders are opaque).
 pub fn read_rgb8(path: &Path) -> Result<RgbImage, LookError> {
-    crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES).map_err(|e| {
+    crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES).map_err(|e| {
         LookError::Read {
             path: path.display().to_string(),
             what: "the image",

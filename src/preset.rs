@@ -35,39 +35,76 @@ pub struct Preset {
 /// Folder of the shipped presets inside a project.
 pub const FOLDER: &str = "assets/presets";
 
-pub fn load(path: &Path) -> Result<Preset, String> {
-    let text = crate::input_file::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read preset: {e}", path.display()))?;
-    ron::from_str(&text).map_err(|e| {
-        format!(
-            "{}:{}:{}: malformed preset: {}",
-            path.display(),
-            e.span.start.line,
-            e.span.start.col,
-            e.code
-        )
+/// Why a preset cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum PresetError {
+    #[error("{}: cannot read preset: {source}", .path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}:{line}:{col}: malformed preset: {code}", .path.display())]
+    Malformed {
+        path: PathBuf,
+        line: usize,
+        col: usize,
+        code: ron::Error,
+    },
+    /// `known`: the presets the project ships, to choose from.
+    #[error(
+        "preset `{name}` not found ({} does not exist); shipped presets: {}",
+        .path.display(),
+        listed(.known)
+    )]
+    NotFound {
+        name: String,
+        path: PathBuf,
+        known: Vec<String>,
+    },
+}
+
+fn listed(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
+}
+
+/// For front ends that still report errors as text.
+impl From<PresetError> for String {
+    fn from(e: PresetError) -> String {
+        e.to_string()
+    }
+}
+
+pub fn load(path: &Path) -> Result<Preset, PresetError> {
+    let text = crate::files::read_to_string(path).map_err(|source| PresetError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    ron::from_str(&text).map_err(|e| PresetError::Malformed {
+        path: path.to_path_buf(),
+        line: e.span.start.line,
+        col: e.span.start.col,
+        code: e.code,
     })
 }
 
 /// A preset by name (`assets/presets/NAME.ron` of the project) or by path (anything ending in
 /// `.ron`). Returns the file and its contents.
-pub fn find(project_root: &Path, name: &str) -> Result<(PathBuf, Preset), String> {
+pub fn find(project_root: &Path, name: &str) -> Result<(PathBuf, Preset), PresetError> {
     let path = if name.ends_with(".ron") {
         PathBuf::from(name)
     } else {
         project_root.join(FOLDER).join(format!("{name}.ron"))
     };
     if !path.is_file() {
-        let known = names(project_root);
-        return Err(format!(
-            "preset `{name}` not found ({} does not exist); shipped presets: {}",
-            path.display(),
-            if known.is_empty() {
-                "none".to_string()
-            } else {
-                known.join(", ")
-            }
-        ));
+        return Err(PresetError::NotFound {
+            name: name.to_string(),
+            path,
+            known: names(project_root),
+        });
     }
     let preset = load(&path)?;
     Ok((path, preset))
@@ -76,7 +113,7 @@ pub fn find(project_root: &Path, name: &str) -> Result<(PathBuf, Preset), String
 /// Names of the presets in the project's preset folder, sorted.
 pub fn names(project_root: &Path) -> Vec<String> {
     let mut files = Vec::new();
-    crate::registry::collect_files(&project_root.join(FOLDER), "ron", &mut files);
+    crate::files::collect_files(&project_root.join(FOLDER), "ron", &mut files);
     let mut names: Vec<String> = files
         .iter()
         .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().to_string()))

@@ -7,7 +7,10 @@ use crate::gpu::{Context, Executor, FrameInputs, FrameStats, GpuError, TargetIma
 use crate::graph::SocketRef;
 use crate::project::{LoadedGraph, Project};
 use crate::registry::SocketType;
-use crate::scene::{self, gpu::SceneGpu};
+use crate::scene::{
+    self,
+    gpu::{SceneFrame, SceneGpu, ScenePipelines},
+};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -178,13 +181,23 @@ pub struct Renderer {
     /// Warnings of the scenes loaded so far (unknown material keys, …), for front ends to show.
     pub warnings: Vec<String>,
     pub executor: Executor,
+    /// The scene pass's pipelines, shared by every scene this renderer uploads.
+    scene_pipelines: ScenePipelines,
+    /// Scenes uploaded so far (each is buffers, textures and bind groups).
+    scene_uploads: u64,
     scenes: HashMap<PathBuf, CachedScene>,
     /// Art direction that replaces a scene's sidecar (the editor's unsaved edits), with the
     /// generation it was set at, so a render compares a number, not the paint.
     art_overrides: HashMap<PathBuf, (u64, scene::art::SceneArt)>,
     art_generation: u64,
-    images: HashMap<(PathBuf, u32, u32), (Option<SystemTime>, TargetImage)>,
+    images: HashMap<ImageKey, (Option<SystemTime>, TargetImage)>,
 }
+
+/// A decoded image's cache key: its path and the size it was decoded at (0x0: its own).
+type ImageKey = (PathBuf, u32, u32);
+
+/// A file texture's (node, parameter).
+type FileTexture = (String, String);
 
 fn modified(path: &Path) -> Option<SystemTime> {
     std::fs::metadata(path).and_then(|m| m.modified()).ok()
@@ -252,17 +265,28 @@ impl Renderer {
         })
     }
 
+    /// GPU objects created so far by the executor, the scene pipelines and scene uploads:
+    /// rendering the same plan again adds none (see docs/design-notes.md, "Prepare").
+    pub fn gpu_objects_created(&self) -> u64 {
+        self.executor.objects_created()
+            + self.scene_pipelines.objects_created()
+            + self.scene_uploads
+    }
+
     pub fn new_headless() -> Result<Renderer, GpuError> {
         Ok(Renderer::with_context(Context::new_headless()?))
     }
 
     pub fn with_context(ctx: Context) -> Renderer {
         let executor = Executor::new(&ctx);
+        let scene_pipelines = ScenePipelines::new(&ctx);
         Renderer {
             ctx,
             recoveries: Vec::new(),
             warnings: Vec::new(),
             executor,
+            scene_pipelines,
+            scene_uploads: 0,
             scenes: HashMap::new(),
             art_overrides: HashMap::new(),
             art_generation: 0,
@@ -297,6 +321,7 @@ impl Renderer {
         if let Some(why) = self.ctx.lost() {
             let ctx = Context::new_headless()?;
             self.executor = Executor::new(&ctx);
+            self.scene_pipelines = ScenePipelines::new(&ctx);
             self.ctx = ctx;
             self.scenes.clear();
             self.images.clear();
@@ -395,8 +420,11 @@ impl Renderer {
         Ok(targets)
     }
 
-    fn upload_scene(&self, path: &Path, cpu: &scene::Scene) -> Result<SceneGpu, RenderError> {
-        let (gpu, err) = crate::gpu::scoped(&self.ctx, || SceneGpu::upload(&self.ctx, cpu));
+    fn upload_scene(&mut self, path: &Path, cpu: &scene::Scene) -> Result<SceneGpu, RenderError> {
+        self.scene_uploads += 1;
+        let (gpu, err) = crate::gpu::scoped(&self.ctx, || {
+            SceneGpu::upload(&self.ctx, cpu, &self.scene_pipelines)
+        });
         let gpu = gpu?;
         if let Some(why) = err {
             return Err(RenderError::Input(format!(
@@ -420,21 +448,22 @@ impl Renderer {
         self.execute_resolving(project, graph, request, &mut resolved)
     }
 
-    /// [`Renderer::execute`], leaving in `plan` the scene-relative values it used (for front
-    /// ends that show them).
-    pub fn execute_resolving(
+    /// Loads (or reuses) the scene a plan renders, applies its art direction and poses it at
+    /// the request's time; its path, or `None` when the plan renders no scene.
+    fn load_scene_of(
         &mut self,
-        project: &Project,
         graph: &LoadedGraph,
         request: &RenderRequest,
-        plan: &mut Plan,
-    ) -> Result<FrameStats, RenderError> {
-        self.recover_if_lost()?;
+        plan: &Plan,
+    ) -> Result<Option<PathBuf>, RenderError> {
         let needs_scene = plan
             .passes
             .iter()
             .any(|p| matches!(p.op, PassOp::Scene { .. }));
-        let scene_key = if needs_scene {
+        if !needs_scene {
+            return Ok(None);
+        }
+        {
             let path = request.scene.clone().or_else(|| graph.scene_path()).ok_or_else(|| {
                 RenderError::Input(format!(
                     "{}: the graph renders a scene but names none; set `scene` in the graph or pass --scene",
@@ -505,19 +534,17 @@ impl Renderer {
                 let animated = cached.gpu.pose(&self.ctx, request.time, cached.camera);
                 cached.gpu.camera = request.camera.unwrap_or(animated);
             }
-            Some(path)
-        } else {
-            None
-        };
-        if plan.needs_visible_depth() {
-            let aspect = plan.width as f32 / plan.height.max(1) as f32;
-            let depth = match scene_key.as_ref().and_then(|k| self.scenes.get_mut(k)) {
-                Some(cached) => cached.visible_depth(request.time, aspect),
-                None => Err("the plan renders no scene".to_string()),
-            };
-            plan.resolve_scene(depth);
+            Ok(Some(path))
         }
-        let plan: &Plan = plan;
+    }
+
+    /// Decodes the images of `image` nodes (resolved against the graph's folder) at their
+    /// output size; the cache keys of each node's image.
+    fn load_images(
+        &mut self,
+        graph: &LoadedGraph,
+        plan: &Plan,
+    ) -> Result<Vec<(String, ImageKey)>, RenderError> {
         // Images of `image` nodes, resolved against the graph's folder.
         let mut image_keys = Vec::new();
         for pass in plan.passes.iter().filter(|p| matches!(p.op, PassOp::Image)) {
@@ -535,7 +562,7 @@ impl Renderer {
                     )));
                 }
             };
-            let path = crate::registry::contained_path(graph.folder(), &rel).map_err(|e| {
+            let path = crate::files::contained_path(graph.folder(), &rel).map_err(|e| {
                 RenderError::Input(format!(
                     "{}: node `{}`: image path {e}",
                     graph.path.display(),
@@ -553,6 +580,16 @@ impl Renderer {
             }
             image_keys.push((pass.node.clone(), key));
         }
+        Ok(image_keys)
+    }
+
+    /// Decodes the file textures of shader kinds; the cache keys by (node, parameter).
+    fn load_file_textures(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        plan: &Plan,
+    ) -> Result<Vec<(FileTexture, ImageKey)>, RenderError> {
         // File textures of shader kinds (`Text` parameters bound as textures), at their own
         // size; an empty path binds nothing and the shader sees a 1x1 zero texture.
         let mut file_keys = Vec::new();
@@ -576,14 +613,15 @@ impl Renderer {
                     Some(crate::graph::ParamValue::Text(t)) if !t.is_empty() => t.clone(),
                     _ => continue,
                 };
-                let path = crate::registry::path_beside(graph.folder(), &rel, &project.root)
-                    .map_err(|e| {
+                let path = crate::files::path_beside(graph.folder(), &rel, &project.root).map_err(
+                    |e| {
                         RenderError::Input(format!(
                             "{}: node `{}`: parameter `{param}`: {e}",
                             graph.path.display(),
                             pass.node
                         ))
-                    })?;
+                    },
+                )?;
                 let key = (path.clone(), 0, 0);
                 let stamp = modified(&path);
                 let fresh = !matches!(self.images.get(&key), Some((m, _)) if *m == stamp && stamp.is_some());
@@ -600,11 +638,40 @@ impl Renderer {
                 file_keys.push(((pass.node.clone(), param.clone()), key));
             }
         }
+        Ok(file_keys)
+    }
+
+    /// [`Renderer::execute`], leaving in `plan` the scene-relative values it used (for front
+    /// ends that show them).
+    pub fn execute_resolving(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+        plan: &mut Plan,
+    ) -> Result<FrameStats, RenderError> {
+        self.recover_if_lost()?;
+        let scene_key = self.load_scene_of(graph, request, plan)?;
+        if plan.needs_visible_depth() {
+            let aspect = plan.width as f32 / plan.height.max(1) as f32;
+            let depth = match scene_key.as_ref().and_then(|k| self.scenes.get_mut(k)) {
+                Some(cached) => cached.visible_depth(request.time, aspect),
+                None => Err("the plan renders no scene".to_string()),
+            };
+            plan.resolve_scene(depth);
+        }
+        let plan: &Plan = plan;
+        let image_keys = self.load_images(graph, plan)?;
+        let file_keys = self.load_file_textures(project, graph, plan)?;
+        let mut frame = match &scene_key {
+            Some(k) => self.scenes.get_mut(k).map(|c| SceneFrame {
+                pipelines: &mut self.scene_pipelines,
+                scene: &mut c.gpu,
+            }),
+            None => None,
+        };
         let mut inputs = FrameInputs {
-            scene: match &scene_key {
-                Some(k) => self.scenes.get_mut(k).map(|c| &mut c.gpu),
-                None => None,
-            },
+            scene: frame.as_mut().map(|f| f as &mut dyn crate::gpu::ScenePass),
             images: HashMap::new(),
             files: HashMap::new(),
         };
@@ -618,13 +685,11 @@ impl Renderer {
                 inputs.images.insert(node.clone(), img);
             }
         }
-        let stats = self.executor.run(
-            &self.ctx,
-            &project.registry,
-            plan,
-            &mut inputs,
-            request.timing,
-        )?;
+        self.executor
+            .prepare(&self.ctx, &project.registry, plan, &mut inputs)?;
+        let stats = self
+            .executor
+            .run(&self.ctx, plan, &mut inputs, request.timing)?;
         Ok(stats)
     }
 }

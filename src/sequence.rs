@@ -9,6 +9,37 @@ use std::path::{Path, PathBuf};
 /// The most frames one command renders (a typo such as `1..10000000` is refused).
 pub const MAX_FRAMES: u32 = 100_000;
 
+/// Why a frame range or an output pattern is refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SequenceError {
+    #[error("`{text}` is not a frame range; use FIRST..LAST with whole numbers ≥ 0, e.g. 1..48")]
+    NotARange { text: String },
+    #[error("frame range {first}..{last}: the last frame comes before the first")]
+    Backwards { first: u32, last: u32 },
+    #[error(
+        "frame range {first}..{last}: {} frames is more than one command renders (limit {MAX_FRAMES}); split the range",
+        u64::from(*.last - *.first) + 1
+    )]
+    TooLong { first: u32, last: u32 },
+    #[error(
+        "{}: with --frames the output names each frame; put a run of # where the number goes, e.g. out_####.png",
+        .pattern.display()
+    )]
+    NoFrameNumber { pattern: PathBuf },
+    #[error(
+        "{}: the file name holds {runs} runs of #; use one, e.g. out_####.png",
+        .pattern.display()
+    )]
+    SeveralRuns { pattern: PathBuf, runs: usize },
+}
+
+/// For front ends that still report errors as text.
+impl From<SequenceError> for String {
+    fn from(e: SequenceError) -> String {
+        e.to_string()
+    }
+}
+
 /// An inclusive range of frame numbers, `A..B` (or `N` for one frame).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FrameRange {
@@ -17,11 +48,13 @@ pub struct FrameRange {
 }
 
 impl FrameRange {
-    pub fn parse(text: &str) -> Result<FrameRange, String> {
+    pub fn parse(text: &str) -> Result<FrameRange, SequenceError> {
         let number = |s: &str| {
-            s.trim().parse::<u32>().map_err(|_| {
-                format!("`{text}` is not a frame range; use FIRST..LAST with whole numbers ≥ 0, e.g. 1..48")
-            })
+            s.trim()
+                .parse::<u32>()
+                .map_err(|_| SequenceError::NotARange {
+                    text: text.to_string(),
+                })
         };
         let (first, last) = match text.split_once("..") {
             Some((a, b)) => (number(a)?, number(b.trim_start_matches('='))?),
@@ -31,15 +64,10 @@ impl FrameRange {
             }
         };
         if last < first {
-            return Err(format!(
-                "frame range {first}..{last}: the last frame comes before the first"
-            ));
+            return Err(SequenceError::Backwards { first, last });
         }
         if last - first >= MAX_FRAMES {
-            return Err(format!(
-                "frame range {first}..{last}: {} frames is more than one command renders (limit {MAX_FRAMES}); split the range",
-                u64::from(last - first) + 1
-            ));
+            return Err(SequenceError::TooLong { first, last });
         }
         Ok(FrameRange { first, last })
     }
@@ -65,7 +93,7 @@ pub fn time_of(frame: u32, fps: f32) -> f32 {
 /// Checks that an output pattern names the frame: its file name holds one run of `#`, which
 /// each frame fills with its number padded to the run's width (`out_####.png`, frame 7:
 /// `out_0007.png`).
-pub fn check_pattern(pattern: &Path) -> Result<(), String> {
+pub fn check_pattern(pattern: &Path) -> Result<(), SequenceError> {
     let name = pattern
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
@@ -76,14 +104,13 @@ pub fn check_pattern(pattern: &Path) -> Result<(), String> {
         .count();
     match runs {
         1 => Ok(()),
-        0 => Err(format!(
-            "{}: with --frames the output names each frame; put a run of # where the number goes, e.g. out_####.png",
-            pattern.display()
-        )),
-        _ => Err(format!(
-            "{}: the file name holds {runs} runs of #; use one, e.g. out_####.png",
-            pattern.display()
-        )),
+        0 => Err(SequenceError::NoFrameNumber {
+            pattern: pattern.to_path_buf(),
+        }),
+        _ => Err(SequenceError::SeveralRuns {
+            pattern: pattern.to_path_buf(),
+            runs,
+        }),
     }
 }
 
@@ -129,17 +156,20 @@ mod tests {
         assert!(
             FrameRange::parse("5..2")
                 .unwrap_err()
+                .to_string()
                 .contains("comes before")
         );
         assert!(
             FrameRange::parse("a..b")
                 .unwrap_err()
+                .to_string()
                 .contains("FIRST..LAST")
         );
         assert!(FrameRange::parse("-1..3").is_err());
         assert!(
             FrameRange::parse("0..4000000000")
                 .unwrap_err()
+                .to_string()
                 .contains("split the range")
         );
     }
@@ -153,11 +183,13 @@ mod tests {
         assert!(
             check_pattern(Path::new("out.png"))
                 .unwrap_err()
+                .to_string()
                 .contains("run of #")
         );
         assert!(
             check_pattern(Path::new("a_##_##.png"))
                 .unwrap_err()
+                .to_string()
                 .contains("2 runs")
         );
     }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Renders every preset's thumbnail: `bash assets/presets/render_thumbnails.sh`
-# (tests/presets.rs checks that the thumbnails match what the presets render).
+# (tests/it/presets.rs checks that the thumbnails match what the presets render).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet

@@ -162,45 +162,9 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Linear scan over passes: a resource takes a free slot of its description when one is
-    /// free, else a new one; it frees its slot after its last read. Outputs of a pass are
-    /// placed before that pass's inputs are freed, so a pass never writes what it reads.
+    /// Pools the resources into slots (`super::slots`) and sums the memory figures.
     pub(super) fn assign_slots(&mut self) {
-        let mut free: BTreeMap<(TargetFormat, u32, u32), Vec<usize>> = BTreeMap::new();
-        let mut by_first: Vec<Vec<usize>> = vec![Vec::new(); self.passes.len() + 1];
-        let mut by_last: Vec<Vec<usize>> = vec![Vec::new(); self.passes.len() + 1];
-        for (r, res) in self.resources.iter().enumerate() {
-            by_first[res.first_pass].push(r);
-            by_last[res.last_pass.min(self.passes.len())].push(r);
-        }
-        for p in 0..=self.passes.len() {
-            for &r in &by_first[p] {
-                let res = &self.resources[r];
-                let key = (res.format, res.width, res.height);
-                let slot = match free.get_mut(&key).and_then(|v| v.pop()) {
-                    Some(s) => s,
-                    None => {
-                        self.slots.push(Slot {
-                            format: res.format,
-                            width: res.width,
-                            height: res.height,
-                            bytes: res.bytes(),
-                        });
-                        self.slots.len() - 1
-                    }
-                };
-                self.resources[r].slot = slot;
-            }
-            if p == self.passes.len() {
-                break;
-            }
-            for &r in &by_last[p] {
-                let res = &self.resources[r];
-                free.entry((res.format, res.width, res.height))
-                    .or_default()
-                    .push(res.slot);
-            }
-        }
+        self.slots = super::slots::assign(&mut self.resources, self.passes.len());
         self.memory_bytes = self.slots.iter().map(|s| s.bytes).sum();
         self.memory_bytes_without_reuse = self.resources.iter().map(Resource::bytes).sum();
     }

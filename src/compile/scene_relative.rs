@@ -13,8 +13,15 @@
 use super::plan::{Plan, SceneRelative};
 use crate::graph::ParamValue;
 use crate::registry::{NodeKind, ParamType};
-use crate::scene::view::VisibleDepth;
 use std::collections::BTreeMap;
+
+/// Eye depths (scene units along the view direction) of the nearest and the farthest surface
+/// in view (the scene layer measures them: `scene::view`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VisibleDepth {
+    pub near: f32,
+    pub far: f32,
+}
 
 /// What a derived distance is measured in.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -192,10 +199,16 @@ pub(super) fn material_overrides(
     node: &str,
     params: &BTreeMap<String, ParamValue>,
 ) -> Vec<super::plan::MaterialOverride> {
-    let o = crate::scene::material::MaterialOverrides::from_params(params);
-    crate::scene::material::OVERRIDES
+    // A mix is clamped to [0, 1] and a non-finite one is 0, as the scene pass reads it.
+    MATERIAL_OVERRIDES
         .iter()
-        .zip(o.mixes())
+        .map(|names| {
+            let mix = match params.get(names.1) {
+                Some(ParamValue::Number(v)) if v.is_finite() => v.clamp(0.0, 1.0) as f32,
+                _ => 0.0,
+            };
+            (names, mix)
+        })
         .filter(|(_, mix)| *mix > 0.0)
         .filter_map(|((value, _), mix)| {
             Some(super::plan::MaterialOverride {
@@ -207,3 +220,15 @@ pub(super) fn material_overrides(
         })
         .collect()
 }
+
+/// The override parameters of the `scene` kind: (value, mix) names, in
+/// `scene::material::MaterialOverrides` order. `nodes/scene/scene.ron` declares them.
+pub const MATERIAL_OVERRIDES: [(&str, &str); 7] = [
+    ("tint", "tint_mix"),
+    ("diffuse_factor", "diffuse_factor_mix"),
+    ("shade_wrap", "shade_wrap_mix"),
+    ("shade_color", "shade_color_mix"),
+    ("cangiante", "cangiante_mix"),
+    ("dilute", "dilute_mix"),
+    ("specular_transparency", "specular_transparency_mix"),
+];

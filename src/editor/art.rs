@@ -281,7 +281,7 @@ pub fn new_proxy(
 /// material (`extras` syntax).
 pub fn material_presets(root: &Path) -> Vec<PathBuf> {
     let mut files = Vec::new();
-    crate::registry::collect_files(&root.join("assets").join("materials"), "json", &mut files);
+    crate::files::collect_files(&root.join("assets").join("materials"), "json", &mut files);
     files.sort();
     files
 }
@@ -301,14 +301,14 @@ pub fn write_material_preset(
     let mut text =
         serde_json::to_string_pretty(&Value::Object(keys.clone())).map_err(|e| e.to_string())?;
     text.push('\n');
-    crate::graph::write_atomically(&path, text.as_bytes())
+    crate::files::write_atomically(&path, text.as_bytes())
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
 }
 
 pub fn read_material_preset(path: &Path) -> Result<serde_json::Map<String, Value>, String> {
     let text =
-        crate::input_file::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        crate::files::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     match serde_json::from_str::<Value>(&text) {
         Ok(Value::Object(m)) => Ok(m),
         Ok(_) => Err(format!(

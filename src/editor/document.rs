@@ -2,10 +2,16 @@
 //! goes through [`Document::edit`] or [`Document::edit_art`], which snapshot first, so undo
 //! and redo restore the exact graph (ids, positions, values) and the exact painted values,
 //! material overrides and proxies, whatever the edit was.
+//!
+//! The document is the one owner of the open graph. What is on disk is kept as a fingerprint
+//! of the file's text, not as a second graph: "unsaved" means "saving would write something
+//! else".
 
 use crate::graph::{self, Graph, GraphFileError};
 use crate::project::LoadedGraph;
 use crate::scene::art::SceneArt;
+use std::cell::Cell;
+use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::{Path, PathBuf};
 
 #[derive(Clone)]
@@ -17,8 +23,19 @@ struct Snapshot {
 /// How many steps undo keeps; older ones are dropped.
 const HISTORY: usize = 256;
 
+/// A fingerprint of the text a graph saves as (its debug form if it cannot be written, which
+/// then never matches a saved file).
+fn fingerprint(graph: &Graph) -> u64 {
+    let mut hasher = DefaultHasher::new();
+    match graph::to_ron_string(graph) {
+        Ok(text) => text.hash(&mut hasher),
+        Err(e) => format!("unsaveable: {e}").hash(&mut hasher),
+    }
+    hasher.finish()
+}
+
 pub struct Document {
-    pub loaded: LoadedGraph,
+    loaded: LoadedGraph,
     /// The art direction of the scene the graph renders (its sidecar file).
     pub art: SceneArt,
     /// Where the art direction is saved; `None`: no scene, or its sidecar could not be read
@@ -30,17 +47,20 @@ pub struct Document {
     /// The gesture (a slider drag, a node drag) the last undo step belongs to: further edits
     /// of the same gesture join that step instead of making one step per frame.
     gesture: Option<String>,
-    /// The graph as it is on disk, for the unsaved-changes mark.
-    saved: Graph,
+    /// The fingerprint of the graph's file as last loaded or saved, for the unsaved mark.
+    saved: u64,
+    /// The fingerprint of the graph at a revision, computed when asked (not every edit).
+    current: Cell<Option<(u64, u64)>>,
     /// Bumped on every change of the graph (not of the art direction), so the canvas knows
     /// when to rebuild.
-    pub revision: u64,
+    revision: u64,
 }
 
 impl Document {
     pub fn new(loaded: LoadedGraph) -> Document {
         Document {
-            saved: loaded.graph.clone(),
+            saved: fingerprint(&loaded.graph),
+            current: Cell::new(None),
             loaded,
             art: SceneArt::new(),
             art_path: None,
@@ -117,17 +137,38 @@ impl Document {
         &self.loaded.graph
     }
 
+    /// The graph with the file it came from (scenes and images resolve against its folder).
+    pub fn loaded(&self) -> &LoadedGraph {
+        &self.loaded
+    }
+
+    /// Bumped on every change of the graph (not of the art direction).
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    fn current_fingerprint(&self) -> u64 {
+        match self.current.get() {
+            Some((revision, f)) if revision == self.revision => f,
+            _ => {
+                let f = fingerprint(&self.loaded.graph);
+                self.current.set(Some((self.revision, f)));
+                f
+            }
+        }
+    }
+
     pub fn path(&self) -> &Path {
         &self.loaded.path
     }
 
     pub fn is_dirty(&self) -> bool {
-        self.loaded.graph != self.saved || self.art_dirty()
+        self.graph_dirty() || self.art_dirty()
     }
 
     /// Whether the graph has edits that are not in its file.
     pub fn graph_dirty(&self) -> bool {
-        self.loaded.graph != self.saved
+        self.current_fingerprint() != self.saved
     }
 
     /// Whether the art direction has edits that are not in its sidecar file.
@@ -201,14 +242,14 @@ impl Document {
 
     /// Replaces the graph with the version on disk (hot reload), as an undoable step.
     pub fn replace_from_disk(&mut self, graph: Graph) {
-        self.edit(None, |g| *g = graph.clone());
-        self.saved = graph;
+        self.saved = fingerprint(&graph);
+        self.edit(None, |g| *g = graph);
     }
 
     /// Saves atomically (write beside, then rename): a failed save keeps the old file.
     pub fn save(&mut self) -> Result<(), GraphFileError> {
         graph::save(&self.loaded.graph, &self.loaded.path)?;
-        self.saved = self.loaded.graph.clone();
+        self.saved = self.current_fingerprint();
         Ok(())
     }
 
@@ -229,7 +270,7 @@ impl Document {
     pub fn save_as(&mut self, path: PathBuf) -> Result<(), GraphFileError> {
         graph::save(&self.loaded.graph, &path)?;
         self.loaded.path = path;
-        self.saved = self.loaded.graph.clone();
+        self.saved = self.current_fingerprint();
         self.revision += 1;
         Ok(())
     }

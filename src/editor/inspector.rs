@@ -44,47 +44,17 @@ pub fn param_widget(ui: &mut egui::Ui, desc: &ParamDesc, value: &ParamValue) -> 
         if !desc.doc.is_empty() {
             name.on_hover_text(&desc.doc);
         }
-        match (desc.ty, value) {
+        out = match (desc.ty, value) {
             (ParamType::Float | ParamType::Int, ParamValue::Number(v)) => {
-                let mut x = *v;
-                let response = match desc.range {
-                    Some((lo, hi)) => {
-                        let mut s = egui::Slider::new(&mut x, lo..=hi);
-                        if desc.ty == ParamType::Int {
-                            s = s.integer();
-                        } else if let Some(step) = desc.step {
-                            s = s.step_by(step);
-                        }
-                        ui.add(s)
-                    }
-                    None => {
-                        let mut d = egui::DragValue::new(&mut x).speed(0.01);
-                        if desc.ty == ParamType::Int {
-                            d = d.speed(1.0).fixed_decimals(0);
-                        }
-                        ui.add(d)
-                    }
-                };
-                let response = response.labelled_by(name_id).on_hover_text(&desc.doc);
-                if response.changed() && x.is_finite() {
-                    let x = if desc.ty == ParamType::Int {
-                        x.round()
-                    } else {
-                        x
-                    };
-                    out = Some(ParamValue::Number(x));
-                }
+                number_widget(ui, desc, *v, name_id)
             }
             (ParamType::Bool, ParamValue::Bool(b)) => {
                 let mut b = *b;
-                if ui
-                    .checkbox(&mut b, "")
+                ui.checkbox(&mut b, "")
                     .labelled_by(name_id)
                     .on_hover_text(&desc.doc)
                     .changed()
-                {
-                    out = Some(ParamValue::Bool(b));
-                }
+                    .then_some(ParamValue::Bool(b))
             }
             (ParamType::Enum, ParamValue::Number(v)) => {
                 let mut i = (*v as usize).min(desc.options.len().saturating_sub(1));
@@ -96,64 +66,22 @@ pub fn param_widget(ui: &mut egui::Ui, desc: &ParamDesc, value: &ParamValue) -> 
                             ui.selectable_value(&mut i, k, option);
                         }
                     });
-                if i != before {
-                    out = Some(ParamValue::Number(i as f64));
-                }
+                (i != before).then_some(ParamValue::Number(i as f64))
             }
-            (ParamType::Color, ParamValue::Vector(c)) if c.len() >= 3 => {
-                // Parameters hold linear RGBA, which is what egui's linear picker edits.
-                let mut rgba = egui::Rgba::from_rgba_premultiplied(
-                    c[0] as f32,
-                    c[1] as f32,
-                    c[2] as f32,
-                    c.get(3).copied().unwrap_or(1.0) as f32,
-                );
-                if egui::widgets::color_picker::color_edit_button_rgba(
-                    ui,
-                    &mut rgba,
-                    egui::widgets::color_picker::Alpha::OnlyBlend,
-                )
-                .on_hover_text(&desc.doc)
-                .changed()
-                {
-                    let mut v = vec![
-                        f64::from(rgba.r()),
-                        f64::from(rgba.g()),
-                        f64::from(rgba.b()),
-                    ];
-                    if c.len() == 4 {
-                        v.push(f64::from(rgba.a()));
-                    }
-                    out = Some(ParamValue::Vector(v));
-                }
-            }
+            (ParamType::Color, ParamValue::Vector(c)) if c.len() >= 3 => color_widget(ui, desc, c),
             (ParamType::Vec2, ParamValue::Vector(c)) if c.len() == 2 => {
                 let (mut x, mut y) = (c[0], c[1]);
                 let a = ui.add(egui::DragValue::new(&mut x).speed(0.01));
                 let b = ui.add(egui::DragValue::new(&mut y).speed(0.01));
-                if (a.changed() || b.changed()) && x.is_finite() && y.is_finite() {
-                    out = Some(ParamValue::Vector(vec![x, y]));
-                }
+                ((a.changed() || b.changed()) && x.is_finite() && y.is_finite())
+                    .then(|| ParamValue::Vector(vec![x, y]))
             }
-            (ParamType::Text, ParamValue::Text(t)) => {
-                let id = egui::Id::new(("text", &desc.name));
-                let mut text = ui
-                    .data(|d| d.get_temp::<String>(id))
-                    .unwrap_or_else(|| t.clone());
-                let r = ui.add(egui::TextEdit::singleline(&mut text).desired_width(180.0));
-                if r.lost_focus() && &text != t {
-                    out = Some(ParamValue::Text(text.clone()));
-                }
-                if r.has_focus() {
-                    ui.data_mut(|d| d.insert_temp(id, text));
-                } else {
-                    ui.data_mut(|d| d.remove::<String>(id));
-                }
-            }
+            (ParamType::Text, ParamValue::Text(t)) => text_widget(ui, desc, t),
             (_, v) => {
                 ui.label(format!("{v} (does not fit a {:?} parameter)", desc.ty));
+                None
             }
-        }
+        };
         if &desc.default != value
             && ui
                 .small_button("↺")
@@ -163,6 +91,89 @@ pub fn param_widget(ui: &mut egui::Ui, desc: &ParamDesc, value: &ParamValue) -> 
             out = Some(desc.default.clone());
         }
     });
+    out
+}
+
+/// A slider (with a range) or a drag value; integers stay whole.
+fn number_widget(
+    ui: &mut egui::Ui,
+    desc: &ParamDesc,
+    value: f64,
+    name_id: egui::Id,
+) -> Option<ParamValue> {
+    let mut x = value;
+    let response = match desc.range {
+        Some((lo, hi)) => {
+            let mut s = egui::Slider::new(&mut x, lo..=hi);
+            if desc.ty == ParamType::Int {
+                s = s.integer();
+            } else if let Some(step) = desc.step {
+                s = s.step_by(step);
+            }
+            ui.add(s)
+        }
+        None => {
+            let mut d = egui::DragValue::new(&mut x).speed(0.01);
+            if desc.ty == ParamType::Int {
+                d = d.speed(1.0).fixed_decimals(0);
+            }
+            ui.add(d)
+        }
+    };
+    let response = response.labelled_by(name_id).on_hover_text(&desc.doc);
+    if !(response.changed() && x.is_finite()) {
+        return None;
+    }
+    let x = if desc.ty == ParamType::Int {
+        x.round()
+    } else {
+        x
+    };
+    Some(ParamValue::Number(x))
+}
+
+/// A colour button; parameters hold linear RGBA, which is what egui's linear picker edits.
+fn color_widget(ui: &mut egui::Ui, desc: &ParamDesc, c: &[f64]) -> Option<ParamValue> {
+    let mut rgba = egui::Rgba::from_rgba_premultiplied(
+        c[0] as f32,
+        c[1] as f32,
+        c[2] as f32,
+        c.get(3).copied().unwrap_or(1.0) as f32,
+    );
+    let changed = egui::widgets::color_picker::color_edit_button_rgba(
+        ui,
+        &mut rgba,
+        egui::widgets::color_picker::Alpha::OnlyBlend,
+    )
+    .on_hover_text(&desc.doc)
+    .changed();
+    if !changed {
+        return None;
+    }
+    let mut v = vec![
+        f64::from(rgba.r()),
+        f64::from(rgba.g()),
+        f64::from(rgba.b()),
+    ];
+    if c.len() == 4 {
+        v.push(f64::from(rgba.a()));
+    }
+    Some(ParamValue::Vector(v))
+}
+
+/// A text field whose value is taken when it loses focus (typing edits a draft).
+fn text_widget(ui: &mut egui::Ui, desc: &ParamDesc, t: &str) -> Option<ParamValue> {
+    let id = egui::Id::new(("text", &desc.name));
+    let mut text = ui
+        .data(|d| d.get_temp::<String>(id))
+        .unwrap_or_else(|| t.to_string());
+    let r = ui.add(egui::TextEdit::singleline(&mut text).desired_width(180.0));
+    let out = (r.lost_focus() && text != t).then(|| ParamValue::Text(text.clone()));
+    if r.has_focus() {
+        ui.data_mut(|d| d.insert_temp(id, text));
+    } else {
+        ui.data_mut(|d| d.remove::<String>(id));
+    }
     out
 }
 

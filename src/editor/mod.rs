@@ -1,9 +1,12 @@
 //! `atelier edit`: the node editor (DESIGN.md §10). An eframe window on wgpu whose device is
 //! shared with the renderer, so every render target can be shown without a CPU copy.
 //!
-//! Layers: [`document`] (the graph and its undo history) → [`app`] (state and the frame) →
-//! [`canvas`] (the only module that knows egui-snarl), [`inspector`], [`palette`],
-//! [`viewer`] (targets → display textures), [`camera`], [`recovery`].
+//! Layers: [`document`] (the graph, its one owner, and the undo history) → `state` (what
+//! [`EditorApp`] holds) with `commands` (the [`EditorApp`]'s edits, applied from actions),
+//! `preview` (rendering the viewport and thumbnails), `files` (save, open, recovery, presets,
+//! hot reload) → `panels` and `viewport` (drawing; they return actions) → [`canvas`] (the only
+//! module that knows egui-snarl), [`inspector`], [`palette`], [`viewer`] (targets → display
+//! textures), [`camera`], [`recovery`].
 //!
 //! ```no_run
 //! let options = atelier::editor::EditorOptions::new(".", "graphs/watercolor.ron");
@@ -11,19 +14,26 @@
 //! # Ok::<(), String>(())
 //! ```
 
-pub mod app;
 pub mod art;
 pub mod camera;
 pub mod canvas;
+mod commands;
 pub mod document;
+mod files;
 pub mod inspector;
 pub mod palette;
+mod panels;
 pub mod presets;
+mod preview;
 pub mod recovery;
+mod state;
 pub mod timeline;
 pub mod viewer;
+mod viewport;
 
-pub use app::{EditorApp, EditorOptions, LogLevel};
+pub use files::RecoveryOffer;
+pub use preview::THUMBNAIL_WIDTH;
+pub use state::{EditorApp, EditorOptions, LogLevel};
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};

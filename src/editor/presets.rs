@@ -106,7 +106,7 @@ impl Shelf {
                     .and_then(|path| load_thumbnail(ctx, &path));
                 Entry {
                     file: file.clone(),
-                    preset,
+                    preset: preset.map_err(|e| e.to_string()),
                     thumbnail,
                 }
             })
@@ -200,7 +200,7 @@ impl Shelf {
 
 fn load_thumbnail(ctx: &egui::Context, path: &Path) -> Option<egui::TextureHandle> {
     // A FIFO or device among the thumbnails would block or exhaust the editor.
-    crate::input_file::check_regular(path, crate::input_file::MAX_BINARY_BYTES).ok()?;
+    crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES).ok()?;
     let image = image::open(path).ok()?.to_rgba8();
     let size = [image.width() as usize, image.height() as usize];
     let color = egui::ColorImage::from_rgba_unmultiplied(size, image.as_raw());

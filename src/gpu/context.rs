@@ -8,11 +8,10 @@ pub enum GpuError {
         "no GPU adapter found ({0}); on Debian install `mesa-vulkan-drivers` for lavapipe, Mesa's Vulkan CPU driver"
     )]
     NoAdapter(String),
-    /// wgpu found no Vulkan adapter, only other backends (GL cannot render Atelier's float
-    /// targets) or nothing at all.
-    #[error(
-        "no Vulkan adapter: install mesa-vulkan-drivers (lavapipe, Mesa's Vulkan CPU driver) and libvulkan1 (the Vulkan loader), or your GPU's Vulkan driver; wgpu found {found}"
-    )]
+    /// wgpu found no adapter of this platform's native backends (Vulkan on Linux, Metal on
+    /// macOS, DX12 or Vulkan on Windows), only GL (which Atelier uses only when asked for with
+    /// `WGPU_BACKEND=gl`) or nothing at all.
+    #[error("{}", no_native_adapter(.found))]
     NoVulkan { found: String },
     /// `WGPU_ADAPTER_NAME` names no adapter of this machine.
     #[error(
@@ -67,6 +66,29 @@ impl std::fmt::Debug for Context {
     }
 }
 
+/// What to install when no native adapter is found, for this platform.
+fn no_native_adapter(found: &str) -> String {
+    if cfg!(target_os = "macos") {
+        format!("no Metal adapter: this Mac's GPU should offer one; wgpu found {found}")
+    } else if cfg!(windows) {
+        format!("no DX12 or Vulkan adapter: install your GPU's driver; wgpu found {found}")
+    } else {
+        format!(
+            "no Vulkan adapter: install mesa-vulkan-drivers (lavapipe, Mesa's Vulkan CPU driver) and libvulkan1 (the Vulkan loader), or your GPU's Vulkan driver; wgpu found {found}"
+        )
+    }
+}
+
+/// Backends Atelier renders on by default. GL is left out: its float render targets depend on
+/// extensions (EXT_color_buffer_float) that the native backends always have; it is used only
+/// when `WGPU_BACKEND` asks for it.
+fn native(backend: wgpu::Backend) -> bool {
+    matches!(
+        backend,
+        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12
+    )
+}
+
 /// `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
 fn describe(info: &wgpu::AdapterInfo) -> String {
     format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
@@ -80,13 +102,23 @@ fn describe_all(adapters: &[wgpu::AdapterInfo]) -> String {
     }
 }
 
-/// Which adapter Atelier renders on: a Vulkan one (the GL backend cannot render its float
-/// targets), the one whose name contains `wanted` (`WGPU_ADAPTER_NAME`, ignoring case) when
+/// Which adapter Atelier renders on: one of a native backend (Vulkan, Metal, DX12; see
+/// [`choose_adapter_of`] for GL), the one whose name contains `wanted` (`WGPU_ADAPTER_NAME`, ignoring case) when
 /// given, else by device type in the order `power` prefers. Returns its index in `adapters`.
 pub fn choose_adapter(
     adapters: &[wgpu::AdapterInfo],
     wanted: Option<&str>,
     power: wgpu::PowerPreference,
+) -> Result<usize, GpuError> {
+    choose_adapter_of(adapters, wanted, power, native)
+}
+
+/// [`choose_adapter`] among the adapters whose backend `usable` accepts.
+pub fn choose_adapter_of(
+    adapters: &[wgpu::AdapterInfo],
+    wanted: Option<&str>,
+    power: wgpu::PowerPreference,
+    usable: fn(wgpu::Backend) -> bool,
 ) -> Result<usize, GpuError> {
     let matching: Vec<usize> = match wanted {
         Some(w) => {
@@ -115,7 +147,7 @@ pub fn choose_adapter(
     matching
         .iter()
         .copied()
-        .filter(|&i| adapters[i].backend == wgpu::Backend::Vulkan)
+        .filter(|&i| usable(adapters[i].backend))
         .min_by_key(|&i| rank(adapters[i].device_type))
         .ok_or_else(|| {
             let found: Vec<wgpu::AdapterInfo> =
@@ -131,7 +163,7 @@ pub fn choose_adapter(
 }
 
 impl Context {
-    /// Opens a Vulkan adapter (see [`choose_adapter`]); honours `WGPU_BACKEND`,
+    /// Opens an adapter of a native backend (see [`choose_adapter`]); honours `WGPU_BACKEND`,
     /// `WGPU_POWER_PREF` and `WGPU_ADAPTER_NAME`, and refuses a name that matches nothing
     /// instead of rendering somewhere else.
     pub fn new_headless() -> Result<Context, GpuError> {
@@ -144,7 +176,14 @@ impl Context {
             .filter(|w| !w.trim().is_empty());
         let power =
             wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance);
-        let index = choose_adapter(&infos, wanted.as_deref(), power)?;
+        // `WGPU_BACKEND=gl` (or a list naming GL) is the one way to render on GL.
+        let gl_asked = wgpu::Backends::from_env().is_some_and(|b| b.contains(wgpu::Backends::GL));
+        let usable: fn(wgpu::Backend) -> bool = if gl_asked {
+            |b| native(b) || b == wgpu::Backend::Gl
+        } else {
+            native
+        };
+        let index = choose_adapter_of(&infos, wanted.as_deref(), power, usable)?;
         let adapter = adapters
             .into_iter()
             .nth(index)

@@ -1,13 +1,16 @@
 //! Executes a plan: one command encoder per frame (or per pass when timing on the CPU).
 
 use super::context::{Context, GpuError};
-use super::pipelines::{FrameUniform, PipelineCache, PipelineKey};
+use super::pipelines::{FrameUniform, PipelineCache};
 use super::pool::TexturePool;
+use super::prepare::{
+    PreparedOp, PreparedPlan, Source, file_key, prepare_passes, same_shape, uniform_bytes,
+};
 use super::readback::{TargetImage, read_texture};
+use super::record::{bind_group, read_timestamps, record_shader, resolve_timestamps};
 use crate::compile::{PassOp, Plan};
-use crate::registry::{BindingKind, Registry, SamplerKind, TargetFormat};
-use crate::scene::gpu::SceneGpu;
-use std::collections::HashMap;
+use crate::registry::{KindShader, ParamValue, Registry, TargetFormat};
+use std::collections::{BTreeMap, HashMap};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
@@ -36,17 +39,54 @@ pub struct FrameStats {
     pub total_ms: f64,
 }
 
+/// A colour target of the scene pass: its view, format and clear value.
+pub type SceneTarget<'a> = Option<(&'a wgpu::TextureView, TargetFormat, [f64; 4])>;
+
+/// The scene's rasterization as the executor records it. The scene layer implements it, so
+/// the runtime knows nothing of meshes and materials.
+pub trait ScenePass {
+    /// The value an output of the scene pass is cleared to (the background, the far plane).
+    fn clear_value(&self, output: &str, params: &BTreeMap<String, ParamValue>) -> [f64; 4];
+
+    /// Builds what the scene pass `ordinal` of a plan (the how-many-th scene pass it is) needs
+    /// to record `entry` into targets of the formats `writes`: pipelines and frame uniform.
+    fn prepare(
+        &mut self,
+        ctx: &Context,
+        shader: &KindShader,
+        entry: &str,
+        writes: &[Option<TargetFormat>],
+        ordinal: usize,
+    ) -> Result<(), GpuError>;
+
+    /// Records the pass `entry` of the scene shader into `encoder`, with what `prepare` built.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        shader: &KindShader,
+        entry: &str,
+        ordinal: usize,
+        targets: &[SceneTarget<'_>],
+        zbuffer: &wgpu::TextureView,
+        size: (u32, u32),
+        params: &BTreeMap<String, ParamValue>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) -> Result<(), GpuError>;
+}
+
 /// What a frame needs besides the plan: the uploaded scene and decoded images per node.
 #[derive(Default)]
 pub struct FrameInputs<'a> {
-    pub scene: Option<&'a mut SceneGpu>,
+    pub scene: Option<&'a mut dyn ScenePass>,
     /// node id → linear RGBA image at the node's output size.
     pub images: HashMap<String, &'a TargetImage>,
     /// (node id, parameter) → file texture at its own size (see [`BindingKind::File`]).
     pub files: HashMap<(String, String), &'a TargetImage>,
 }
 
-fn view_of<'p>(
+pub(super) fn view_of<'p>(
     pool: &'p TexturePool,
     plan: &Plan,
     resource: usize,
@@ -57,23 +97,25 @@ fn view_of<'p>(
         .ok_or_else(|| GpuError::Other(format!("no texture for slot {slot}")))
 }
 
-/// Staging key of a file texture (node ids and parameter names contain no `/`).
-fn file_key(node: &str, param: &str) -> String {
-    format!("{node}/{param}")
-}
-
 /// A decoded image on the GPU (an `image` node's file or a file texture), re-uploaded only when
 /// its contents change.
-struct Staged {
+pub(super) struct Staged {
     hash: u64,
     texture: wgpu::Texture,
-    view: wgpu::TextureView,
+    pub(super) view: wgpu::TextureView,
 }
 
+/// Runs plans: [`Executor::prepare`] builds what a plan needs (pipelines, uniforms, bind
+/// groups, staged images), [`Executor::run`] records and submits it, creating nothing.
 pub struct Executor {
-    pub pipelines: PipelineCache,
-    pub pool: TexturePool,
+    pipelines: PipelineCache,
+    pool: TexturePool,
     image_staging: HashMap<String, Staged>,
+    /// Counts re-uploads of staged images (bind groups that read one are rebuilt).
+    staging_generation: u64,
+    prepared: Option<PreparedPlan>,
+    /// Uniform buffers and bind groups created so far.
+    created: u64,
 }
 
 impl Executor {
@@ -82,18 +124,41 @@ impl Executor {
             pipelines: PipelineCache::new(ctx),
             pool: TexturePool::default(),
             image_staging: HashMap::new(),
+            staging_generation: 0,
+            prepared: None,
+            created: 0,
         }
     }
 
-    /// Runs every pass of the plan. On return the targets of `plan.outputs` hold the frame.
-    pub fn run(
+    /// The render targets of the last prepared plan.
+    pub fn pool(&self) -> &TexturePool {
+        &self.pool
+    }
+
+    /// Drops the pipelines of a kind whose shader changed (hot reload); the next prepare
+    /// builds them again.
+    pub fn forget_kind(&mut self, kind: &str) {
+        self.pipelines.forget_kind(kind);
+        self.prepared = None;
+    }
+
+    /// How many GPU objects (textures, buffers, bind groups, pipelines) the executor has
+    /// created so far; rendering a prepared plan again adds none (tests count them).
+    pub fn objects_created(&self) -> u64 {
+        self.created + self.pool.generation() + self.staging_generation + self.pipelines.built()
+    }
+
+    /// The prepare stage: checks the plan's sizes against the adapter, sizes the pool, stages
+    /// images and file textures, builds (or reuses) pipelines, the plan's uniform buffer and
+    /// bind groups, and the scene pass's pipelines. A plan that differs from the last one only
+    /// in parameter values reuses everything and rewrites the uniform bytes that changed.
+    pub fn prepare(
         &mut self,
         ctx: &Context,
         registry: &Registry,
         plan: &Plan,
         inputs: &mut FrameInputs,
-        timing: Timing,
-    ) -> Result<FrameStats, GpuError> {
+    ) -> Result<(), GpuError> {
         let limit = ctx.max_texture_side();
         if let Some(big) = plan
             .slots
@@ -108,11 +173,209 @@ impl Executor {
             });
         }
         let _ = ctx.take_uncaptured();
-        let start = Instant::now();
         let (result, scope_err) = super::pipelines::scoped(ctx, || {
             self.pool.prepare(&ctx.device, &plan.slots);
-            self.record_and_submit(ctx, registry, plan, inputs, timing)
+            self.prepare_inside_scope(ctx, registry, plan, inputs)
         });
+        result?;
+        if let Some(e) = scope_err {
+            self.prepared = None;
+            return Err(GpuError::Validation(e));
+        }
+        Ok(())
+    }
+
+    fn prepare_inside_scope(
+        &mut self,
+        ctx: &Context,
+        registry: &Registry,
+        plan: &Plan,
+        inputs: &mut FrameInputs,
+    ) -> Result<(), GpuError> {
+        for pass in &plan.passes {
+            if pass.op == PassOp::Image {
+                let image = inputs.images.get(&pass.node).ok_or_else(|| {
+                    GpuError::Other(format!("node `{}`: its image was not loaded", pass.node))
+                })?;
+                self.staging_for(ctx, &pass.node, image)?;
+            }
+        }
+        let files: Vec<(String, &TargetImage)> = inputs
+            .files
+            .iter()
+            .map(|((node, param), image)| (file_key(node, param), *image))
+            .collect();
+        for (key, image) in files {
+            self.staging_for(ctx, &key, image)?;
+        }
+        let hashes = shader_hashes(registry, plan);
+        let reuse = self
+            .prepared
+            .as_ref()
+            .is_some_and(|p| p.shader_hashes == hashes && same_shape(&p.plan, plan));
+        if !reuse {
+            self.prepared = None;
+            let (passes, size) = prepare_passes(ctx, &mut self.pipelines, registry, plan)?;
+            self.created += u64::from(size > 0);
+            let uniform = (size > 0).then(|| {
+                ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("plan uniforms"),
+                    size,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            });
+            self.prepared = Some(PreparedPlan {
+                plan: plan.clone(),
+                passes,
+                uniform,
+                uniform_bytes: Vec::new(),
+                bound_at: None,
+                shader_hashes: hashes,
+            });
+        }
+        let Some(prepared) = self.prepared.as_mut() else {
+            return Err(GpuError::Other("the plan was not prepared".to_string()));
+        };
+        if let Some(buffer) = &prepared.uniform {
+            let bytes = uniform_bytes(plan, &prepared.passes, buffer.size());
+            if bytes != prepared.uniform_bytes {
+                ctx.queue.write_buffer(buffer, 0, &bytes);
+                prepared.uniform_bytes = bytes;
+            }
+        }
+        self.prepare_scene(ctx, plan, inputs)?;
+        self.bind(ctx, plan, inputs)
+    }
+
+    /// The scene passes' pipelines and frame uniforms.
+    fn prepare_scene(
+        &mut self,
+        ctx: &Context,
+        plan: &Plan,
+        inputs: &mut FrameInputs,
+    ) -> Result<(), GpuError> {
+        let Some(prepared) = self.prepared.as_ref() else {
+            return Ok(());
+        };
+        for (pass, prepared) in plan.passes.iter().zip(&prepared.passes) {
+            let PreparedOp::Scene {
+                shader,
+                entry,
+                ordinal,
+                locations,
+                ..
+            } = &prepared.op
+            else {
+                continue;
+            };
+            let scene = inputs.scene.as_deref_mut().ok_or_else(|| {
+                GpuError::Other(format!(
+                    "node `{}` renders the scene but no scene is loaded (give the graph a `scene` or pass --scene)",
+                    pass.node
+                ))
+            })?;
+            let mut writes = vec![None; *locations];
+            for w in &pass.writes {
+                if let Some(t) = writes.get_mut(w.location as usize) {
+                    *t = Some(plan.resources[w.resource].format);
+                }
+            }
+            scene.prepare(ctx, shader, entry, &writes, *ordinal)?;
+        }
+        Ok(())
+    }
+
+    /// (Re)builds the bind groups of the prepared passes when the pool's textures or the
+    /// staged images they read changed since they were built.
+    fn bind(&mut self, ctx: &Context, plan: &Plan, inputs: &FrameInputs) -> Result<(), GpuError> {
+        let Some(prepared) = self.prepared.as_mut() else {
+            return Ok(());
+        };
+        // Zero textures for unconnected inputs first: creating one moves the generation.
+        for p in &prepared.passes {
+            if let PreparedOp::Shader(s) = &p.op {
+                for (_, source) in &s.bindings {
+                    match source {
+                        Source::Texture {
+                            resource: None,
+                            format,
+                        } => {
+                            self.pool.zero_view(&ctx.device, &ctx.queue, *format);
+                        }
+                        Source::File { .. } => {
+                            self.pool
+                                .zero_view(&ctx.device, &ctx.queue, TargetFormat::Rgba16Float);
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        let mut files: Vec<String> = inputs
+            .files
+            .keys()
+            .map(|(node, param)| file_key(node, param))
+            .collect();
+        files.sort();
+        let at = (self.pool.generation(), self.staging_generation, files);
+        if prepared.bound_at.as_ref() == Some(&at) {
+            return Ok(());
+        }
+        for p in prepared.passes.iter_mut() {
+            let PreparedOp::Shader(s) = &mut p.op else {
+                continue;
+            };
+            let group = bind_group(
+                ctx,
+                &self.pool,
+                &self.pipelines,
+                &self.image_staging,
+                &at.2,
+                plan,
+                prepared.uniform.as_ref(),
+                &p.label,
+                s,
+            )?;
+            s.bind_group = Some(group);
+            self.created += 1 + u64::from(s.frame.is_some());
+            s.frame_group = match (s.frame, &prepared.uniform) {
+                (Some(offset), Some(buffer)) => {
+                    Some(ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("frame"),
+                        layout: &self.pipelines.frame_layout,
+                        entries: &[wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                buffer,
+                                offset,
+                                size: wgpu::BufferSize::new(
+                                    std::mem::size_of::<FrameUniform>() as u64
+                                ),
+                            }),
+                        }],
+                    }))
+                }
+                _ => None,
+            };
+        }
+        prepared.bound_at = Some(at);
+        Ok(())
+    }
+
+    /// Records every pass of the prepared plan and submits it; on return the targets of
+    /// `plan.outputs` hold the frame. Creates no GPU object (timing aside: timestamp queries
+    /// and their read-back buffers exist only while timing).
+    pub fn run(
+        &mut self,
+        ctx: &Context,
+        plan: &Plan,
+        inputs: &mut FrameInputs,
+        timing: Timing,
+    ) -> Result<FrameStats, GpuError> {
+        let start = Instant::now();
+        let (result, scope_err) =
+            super::pipelines::scoped(ctx, || self.record_and_submit(ctx, plan, inputs, timing));
         let mut stats = result?;
         if let Some(e) = scope_err {
             return Err(GpuError::Validation(e));
@@ -126,274 +389,56 @@ impl Executor {
         Ok(stats)
     }
 
-    fn record_and_submit(
+    /// Records the prepared passes into one encoder (one per pass when timing on the CPU) and
+    /// submits: the CPU cost a fast GPU waits on.
+    pub fn record_and_submit(
         &mut self,
         ctx: &Context,
-        registry: &Registry,
         plan: &Plan,
         inputs: &mut FrameInputs,
         timing: Timing,
     ) -> Result<FrameStats, GpuError> {
+        let prepared = match self.prepared.as_ref() {
+            Some(p) if same_shape(&p.plan, plan) && p.bound_at.is_some() => p,
+            _ => {
+                return Err(GpuError::Other(
+                    "internal: the plan was not prepared before it was run".to_string(),
+                ));
+            }
+        };
         let gpu_timing = timing == Timing::Gpu && ctx.timestamps && !plan.passes.is_empty();
         let cpu_timing = timing == Timing::Cpu || (timing == Timing::Gpu && !gpu_timing);
-        let query = if gpu_timing {
-            Some(ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+        let query = gpu_timing.then(|| {
+            ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("pass timestamps"),
                 ty: wgpu::QueryType::Timestamp,
                 count: (plan.passes.len() * 2) as u32,
-            }))
-        } else {
-            None
-        };
+            })
+        });
         let mut stats = FrameStats::default();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        for (index, pass) in plan.passes.iter().enumerate() {
+        for (index, (pass, p)) in plan.passes.iter().zip(&prepared.passes).enumerate() {
             let t0 = Instant::now();
             let ts = query.as_ref().map(|q| wgpu::RenderPassTimestampWrites {
                 query_set: q,
                 beginning_of_pass_write_index: Some(2 * index as u32),
                 end_of_pass_write_index: Some(2 * index as u32 + 1),
             });
-            let kind = registry.get(&pass.kind).ok_or_else(|| {
-                GpuError::Other(format!(
-                    "plan names kind `{}` that the registry no longer has",
-                    pass.kind
-                ))
-            })?;
-            match &pass.op {
-                PassOp::Shader { pass_index, .. } => {
-                    let shader = kind.shader.as_ref().ok_or_else(|| {
-                        GpuError::Other(format!("kind `{}` has no shader", pass.kind))
-                    })?;
-                    let reflected = shader.reflection.passes.get(*pass_index).ok_or_else(|| {
-                        GpuError::Other(format!("kind `{}` has no pass {pass_index}", pass.kind))
-                    })?;
-                    let read_format = |name: &str| -> TargetFormat {
-                        pass.reads
-                            .iter()
-                            .find(|r| r.name == name)
-                            .and_then(|r| r.resource)
-                            .map(|r| plan.resources[r].format)
-                            .unwrap_or_else(|| {
-                                kind.desc
-                                    .target(name)
-                                    .map(|s| s.ty.format(Default::default()))
-                                    .unwrap_or(TargetFormat::Rgba16Float)
-                            })
-                    };
-                    let mut writes: Vec<Option<TargetFormat>> = vec![None; reflected.outputs.len()];
-                    for w in &pass.writes {
-                        if let Some(slot) = writes.get_mut(w.location as usize) {
-                            *slot = Some(plan.resources[w.resource].format);
-                        }
-                    }
-                    let key = PipelineKey {
-                        kind: pass.kind.clone(),
-                        pass_index: *pass_index,
-                        source_hash: shader.composed.source_hash,
-                        reads: reflected
-                            .bindings
-                            .iter()
-                            .filter_map(|b| match &b.kind {
-                                BindingKind::Texture(name) => Some((b.binding, read_format(name))),
-                                BindingKind::File(_) => {
-                                    Some((b.binding, TargetFormat::Rgba16Float))
-                                }
-                                _ => None,
-                            })
-                            .collect(),
-                        writes: writes.clone(),
-                    };
-                    let pipeline = self.pipelines.fullscreen(ctx, &key, shader)?;
-                    let uniform = if pass.uniform.is_empty() {
-                        None
-                    } else {
-                        Some(
-                            ctx.device
-                                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                                    label: Some("node params"),
-                                    contents: &pass.uniform,
-                                    usage: wgpu::BufferUsages::UNIFORM,
-                                }),
-                        )
-                    };
-                    // Zero textures for unconnected optional inputs are created before the
-                    // borrows of the bind group below.
-                    for b in &reflected.bindings {
-                        if let BindingKind::Texture(name) = &b.kind {
-                            let bound = pass
-                                .reads
-                                .iter()
-                                .find(|r| &r.name == name)
-                                .and_then(|r| r.resource);
-                            if bound.is_none() {
-                                self.pool
-                                    .zero_view(&ctx.device, &ctx.queue, read_format(name));
-                            }
-                        }
-                    }
-                    for b in &reflected.bindings {
-                        if let BindingKind::File(param) = &b.kind {
-                            match inputs.files.get(&(pass.node.clone(), param.clone())) {
-                                Some(image) => {
-                                    self.staging_for(ctx, &file_key(&pass.node, param), image)?
-                                }
-                                None => {
-                                    self.pool.zero_view(
-                                        &ctx.device,
-                                        &ctx.queue,
-                                        TargetFormat::Rgba16Float,
-                                    );
-                                }
-                            }
-                        }
-                    }
-                    let mut entries = Vec::new();
-                    for b in &reflected.bindings {
-                        let resource = match &b.kind {
-                            BindingKind::Frame => continue,
-                            BindingKind::Params => match &uniform {
-                                Some(buf) => buf.as_entire_binding(),
-                                None => {
-                                    return Err(GpuError::Other(format!(
-                                        "{}: shader reads params but the plan has none",
-                                        pass.label()
-                                    )));
-                                }
-                            },
-                            BindingKind::Texture(name) => {
-                                let bound = pass
-                                    .reads
-                                    .iter()
-                                    .find(|r| &r.name == name)
-                                    .and_then(|r| r.resource);
-                                match bound {
-                                    Some(r) => wgpu::BindingResource::TextureView(view_of(
-                                        &self.pool, plan, r,
-                                    )?),
-                                    None => wgpu::BindingResource::TextureView(
-                                        self.pool.zero_view_cached(read_format(name)).ok_or_else(
-                                            || GpuError::Other("zero texture missing".to_string()),
-                                        )?,
-                                    ),
-                                }
-                            }
-                            BindingKind::File(param) => match inputs
-                                .files
-                                .contains_key(&(pass.node.clone(), param.clone()))
-                                .then(|| self.image_staging.get(&file_key(&pass.node, param)))
-                                .flatten()
-                            {
-                                Some(staged) => wgpu::BindingResource::TextureView(&staged.view),
-                                None => wgpu::BindingResource::TextureView(
-                                    self.pool
-                                        .zero_view_cached(TargetFormat::Rgba16Float)
-                                        .ok_or_else(|| {
-                                            GpuError::Other("zero texture missing".to_string())
-                                        })?,
-                                ),
-                            },
-                            BindingKind::Sampler(SamplerKind::Linear) => {
-                                wgpu::BindingResource::Sampler(&self.pipelines.linear_sampler)
-                            }
-                            BindingKind::Sampler(SamplerKind::Point) => {
-                                wgpu::BindingResource::Sampler(&self.pipelines.point_sampler)
-                            }
-                        };
-                        entries.push(wgpu::BindGroupEntry {
-                            binding: b.binding,
-                            resource,
-                        });
-                    }
-                    let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some(&pass.label()),
-                        layout: &pipeline.layout,
-                        entries: &entries,
-                    });
-                    let frame_group = if pipeline.uses_frame {
-                        let (w, h) = pass
-                            .writes
-                            .first()
-                            .map(|w| {
-                                (
-                                    plan.resources[w.resource].width,
-                                    plan.resources[w.resource].height,
-                                )
-                            })
-                            .unwrap_or((plan.width, plan.height));
-                        let frame = FrameUniform {
-                            target_size: [w as f32, h as f32],
-                            render_size: [plan.width as f32, plan.height as f32],
-                            texel: [1.0 / w as f32, 1.0 / h as f32],
-                            scale: w as f32 / plan.width as f32,
-                            tier: plan.tier as u32,
-                        };
-                        let buffer =
-                            ctx.device
-                                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                                    label: Some("frame"),
-                                    contents: bytemuck::bytes_of(&frame),
-                                    usage: wgpu::BufferUsages::UNIFORM,
-                                });
-                        Some(ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some("frame"),
-                            layout: &self.pipelines.frame_layout,
-                            entries: &[wgpu::BindGroupEntry {
-                                binding: 0,
-                                resource: buffer.as_entire_binding(),
-                            }],
-                        }))
-                    } else {
-                        None
-                    };
-                    let mut attachments: Vec<Option<wgpu::RenderPassColorAttachment>> =
-                        vec![None; reflected.outputs.len()];
-                    for w in &pass.writes {
-                        if let Some(a) = attachments.get_mut(w.location as usize) {
-                            *a = Some(wgpu::RenderPassColorAttachment {
-                                view: view_of(&self.pool, plan, w.resource)?,
-                                depth_slice: None,
-                                resolve_target: None,
-                                ops: wgpu::Operations {
-                                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                                    store: wgpu::StoreOp::Store,
-                                },
-                            });
-                        }
-                    }
-                    let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some(&pass.label()),
-                        color_attachments: &attachments,
-                        depth_stencil_attachment: None,
-                        timestamp_writes: ts,
-                        occlusion_query_set: None,
-                        multiview_mask: None,
-                    });
-                    rp.set_pipeline(&pipeline.pipeline);
-                    rp.set_bind_group(0, &bind_group, &[]);
-                    if let Some(g) = &frame_group {
-                        rp.set_bind_group(1, g, &[]);
-                    }
-                    rp.draw(0..3, 0..1);
+            match &p.op {
+                PreparedOp::Shader(s) => {
+                    record_shader(&mut encoder, &self.pool, plan, pass, &p.label, s, ts)?
                 }
-                PassOp::Scene { entry, zbuffer } => {
-                    let shader = kind.shader.as_ref().ok_or_else(|| {
-                        GpuError::Other("the scene kind has no shader".to_string())
-                    })?;
+                PreparedOp::Scene {
+                    shader,
+                    entry,
+                    ordinal,
+                    locations,
+                    zbuffer,
+                } => {
                     let scene = inputs.scene.as_deref_mut().ok_or_else(|| {
-                        GpuError::Other(format!(
-                            "node `{}` renders the scene but no scene is loaded (give the graph a `scene` or pass --scene)",
-                            pass.node
-                        ))
+                        GpuError::Other(format!("node `{}`: no scene is loaded", pass.node))
                     })?;
-                    let locations = kind
-                        .desc
-                        .passes
-                        .iter()
-                        .find(|p| p.name == pass.pass)
-                        .map(|p| p.outputs.len())
-                        .unwrap_or(0);
-                    let mut targets = vec![None; locations];
+                    let mut targets = vec![None; *locations];
                     for w in &pass.writes {
                         let clear = scene.clear_value(&w.name, &pass.params);
                         if let Some(t) = targets.get_mut(w.location as usize) {
@@ -410,6 +455,7 @@ impl Executor {
                         &mut encoder,
                         shader,
                         entry,
+                        *ordinal,
                         &targets,
                         view_of(&self.pool, plan, *zbuffer)?,
                         (res.width, res.height),
@@ -417,34 +463,7 @@ impl Executor {
                         ts,
                     )?;
                 }
-                PassOp::Image => {
-                    let image = inputs.images.get(&pass.node).ok_or_else(|| {
-                        GpuError::Other(format!("node `{}`: its image was not loaded", pass.node))
-                    })?;
-                    let Some(w) = pass.writes.first() else {
-                        continue;
-                    };
-                    let res = &plan.resources[w.resource];
-                    self.staging_for(ctx, &pass.node, image)?;
-                    let staging = self
-                        .image_staging
-                        .get(&pass.node)
-                        .map(|s| &s.texture)
-                        .ok_or_else(|| GpuError::Other("image staging lost".to_string()))?;
-                    let target = self
-                        .pool
-                        .get(res.slot)
-                        .ok_or_else(|| GpuError::Other("image target missing".to_string()))?;
-                    encoder.copy_texture_to_texture(
-                        staging.as_image_copy(),
-                        target.texture.as_image_copy(),
-                        wgpu::Extent3d {
-                            width: res.width.min(image.width),
-                            height: res.height.min(image.height),
-                            depth_or_array_layers: 1,
-                        },
-                    );
-                }
+                PreparedOp::Image => self.record_image(&mut encoder, plan, pass, inputs)?,
             }
             if cpu_timing {
                 let finished = std::mem::replace(
@@ -453,66 +472,57 @@ impl Executor {
                 );
                 ctx.queue.submit([finished.finish()]);
                 ctx.wait()?;
-                stats.passes.push(PassTiming {
-                    label: pass.label(),
-                    cpu_ms: Some(t0.elapsed().as_secs_f64() * 1e3),
-                    gpu_ms: None,
-                });
-            } else {
-                stats.passes.push(PassTiming {
-                    label: pass.label(),
-                    cpu_ms: None,
-                    gpu_ms: None,
-                });
             }
-        }
-        let mut resolve = None;
-        if let Some(q) = &query {
-            let n = (plan.passes.len() * 2) as u64;
-            let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("timestamps"),
-                size: n * 8,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
+            stats.passes.push(PassTiming {
+                label: p.label.clone(),
+                cpu_ms: cpu_timing.then(|| t0.elapsed().as_secs_f64() * 1e3),
+                gpu_ms: None,
             });
-            let read = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("timestamps read"),
-                size: n * 8,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            encoder.resolve_query_set(q, 0..n as u32, &buffer, 0);
-            encoder.copy_buffer_to_buffer(&buffer, 0, &read, 0, n * 8);
-            resolve = Some(read);
         }
+        let resolve = query
+            .as_ref()
+            .map(|q| resolve_timestamps(ctx, &mut encoder, q, plan.passes.len()));
         ctx.queue.submit([encoder.finish()]);
         if let Some(read) = resolve {
-            let (tx, rx) = std::sync::mpsc::channel();
-            read.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send(r);
-            });
-            ctx.wait()?;
-            if let Ok(Ok(())) = rx.recv() {
-                let period = f64::from(ctx.queue.get_timestamp_period());
-                if let Ok(view) = read.slice(..).get_mapped_range() {
-                    let ticks: Vec<u64> = view
-                        .chunks_exact(8)
-                        .map(|c| {
-                            u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]])
-                        })
-                        .collect();
-                    for (i, p) in stats.passes.iter_mut().enumerate() {
-                        let is_render = !matches!(plan.passes[i].op, PassOp::Image);
-                        if is_render {
-                            let (a, b) = (ticks[2 * i], ticks[2 * i + 1]);
-                            p.gpu_ms = Some(b.saturating_sub(a) as f64 * period / 1e6);
-                        }
-                    }
-                }
-                read.unmap();
-            }
+            read_timestamps(ctx, &read, plan, &mut stats)?;
         }
         Ok(stats)
+    }
+
+    /// Copies an `image` node's staged file into its target.
+    fn record_image(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        plan: &Plan,
+        pass: &crate::compile::PlanPass,
+        inputs: &FrameInputs,
+    ) -> Result<(), GpuError> {
+        let image = inputs.images.get(&pass.node).ok_or_else(|| {
+            GpuError::Other(format!("node `{}`: its image was not loaded", pass.node))
+        })?;
+        let Some(w) = pass.writes.first() else {
+            return Ok(());
+        };
+        let res = &plan.resources[w.resource];
+        let staging = self
+            .image_staging
+            .get(&pass.node)
+            .map(|s| &s.texture)
+            .ok_or_else(|| GpuError::Other("image staging lost".to_string()))?;
+        let target = self
+            .pool
+            .get(res.slot)
+            .ok_or_else(|| GpuError::Other("image target missing".to_string()))?;
+        encoder.copy_texture_to_texture(
+            staging.as_image_copy(),
+            target.texture.as_image_copy(),
+            wgpu::Extent3d {
+                width: res.width.min(image.width),
+                height: res.height.min(image.height),
+                depth_or_array_layers: 1,
+            },
+        );
+        Ok(())
     }
 
     /// A GPU copy of a node's decoded image, re-uploaded only when the image changes.
@@ -558,6 +568,7 @@ impl Executor {
                 bytemuck::cast_slice(&halfs),
             );
             let view = texture.create_view(&Default::default());
+            self.staging_generation += 1;
             self.image_staging.insert(
                 node.to_string(),
                 Staged {
@@ -587,4 +598,17 @@ impl Executor {
             .ok_or_else(|| GpuError::Readback(format!("no texture for slot {}", res.slot)))?;
         read_texture(ctx, &t.texture, res.format)
     }
+}
+
+/// The source hash of each pass's shader: a reloaded kind makes the prepared passes stale.
+fn shader_hashes(registry: &Registry, plan: &Plan) -> Vec<u64> {
+    plan.passes
+        .iter()
+        .map(|p| {
+            registry
+                .get(&p.kind)
+                .and_then(|k| k.shader.as_ref())
+                .map_or(0, |s| s.composed.source_hash)
+        })
+        .collect()
 }

@@ -5,10 +5,14 @@ mod context;
 mod executor;
 mod pipelines;
 mod pool;
+mod prepare;
 mod readback;
+mod record;
 
-pub use context::{Context, GpuError, choose_adapter, device_descriptor, texture_format};
-pub use executor::{Executor, FrameInputs, FrameStats, PassTiming, Timing};
+pub use context::{
+    Context, GpuError, choose_adapter, choose_adapter_of, device_descriptor, texture_format,
+};
+pub use executor::{Executor, FrameInputs, FrameStats, PassTiming, ScenePass, SceneTarget, Timing};
 pub use pipelines::{CachedPipeline, FrameUniform, PipelineCache, PipelineKey, scoped};
 pub use pool::{PooledTexture, TexturePool};
 pub use readback::{TargetImage, map_for_reading, read_texture};

@@ -58,6 +58,8 @@ pub struct PipelineCache {
     vertex: wgpu::ShaderModule,
     modules: HashMap<(String, u64), Arc<wgpu::ShaderModule>>,
     pipelines: HashMap<PipelineKey, Arc<CachedPipeline>>,
+    /// Shader modules, pipelines and bind group layouts built so far.
+    built: u64,
     pub linear_sampler: wgpu::Sampler,
     pub point_sampler: wgpu::Sampler,
     pub frame_layout: wgpu::BindGroupLayout,
@@ -112,6 +114,7 @@ impl PipelineCache {
             vertex,
             modules: HashMap::new(),
             pipelines: HashMap::new(),
+            built: 0,
             linear_sampler: sampler(wgpu::FilterMode::Linear, "linear_sampler"),
             point_sampler: sampler(wgpu::FilterMode::Nearest, "point_sampler"),
         }
@@ -121,6 +124,11 @@ impl PipelineCache {
     pub fn forget_kind(&mut self, kind: &str) {
         self.modules.retain(|(k, _), _| k != kind);
         self.pipelines.retain(|key, _| key.kind != kind);
+    }
+
+    /// GPU objects this cache has built (modules, pipelines, layouts), dropped ones included.
+    pub fn built(&self) -> u64 {
+        self.built
     }
 
     pub fn len(&self) -> usize {
@@ -159,11 +167,14 @@ impl PipelineCache {
             });
         }
         let module = Arc::new(module);
+        self.built += 1;
         self.modules.insert(key, module.clone());
         Ok(module)
     }
 
     /// The pipeline of one full-screen pass of a shader kind.
+    // One descriptor (layout entries, then the pipeline), read top to bottom as wgpu reads it.
+    #[allow(clippy::too_many_lines)]
     pub fn fullscreen(
         &mut self,
         ctx: &Context,
@@ -288,6 +299,7 @@ impl PipelineCache {
             });
         }
         let cached = Arc::new(result);
+        self.built += 2; // the pipeline and its bind group layout
         self.pipelines.insert(key.clone(), cached.clone());
         Ok(cached)
     }

@@ -15,6 +15,8 @@ pub struct TexturePool {
     textures: Vec<PooledTexture>,
     /// 1×1 zero textures per format for optional inputs left unconnected.
     zeros: Vec<(TargetFormat, wgpu::Texture, wgpu::TextureView)>,
+    /// Counts texture creations: bind groups made at another generation are stale.
+    generation: u64,
 }
 
 pub fn create_texture(device: &wgpu::Device, desc: &Slot, label: &str) -> PooledTexture {
@@ -57,8 +59,14 @@ impl TexturePool {
             let label = format!("atelier slot {i}");
             match self.textures.get(i) {
                 Some(t) if t.desc == *slot => {}
-                Some(_) => self.textures[i] = create_texture(device, slot, &label),
-                None => self.textures.push(create_texture(device, slot, &label)),
+                Some(_) => {
+                    self.textures[i] = create_texture(device, slot, &label);
+                    self.generation += 1;
+                }
+                None => {
+                    self.textures.push(create_texture(device, slot, &label));
+                    self.generation += 1;
+                }
             }
         }
     }
@@ -102,6 +110,7 @@ impl TexturePool {
             },
         );
         self.zeros.push((format, t.texture, t.view));
+        self.generation += 1;
         let last = self.zeros.len() - 1;
         &self.zeros[last].2
     }
@@ -115,6 +124,11 @@ impl TexturePool {
     }
 
     /// Bytes currently held by pooled textures.
+    /// Changes whenever a texture of the pool is created or replaced.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
     pub fn bytes(&self) -> u64 {
         self.textures.iter().map(|t| t.desc.bytes).sum()
     }

@@ -2,9 +2,65 @@
 //! anything and says why it refuses, so a front end never leaves a half-made edit behind.
 
 use super::{Frame, Graph, Link, Node, ParamValue, SocketRef};
-use crate::registry::Registry;
+use crate::registry::{ParamError, Registry, SocketType};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
+
+/// Why an edit is refused; the graph is as it was before it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EditError {
+    #[error("unknown node kind `{kind}`")]
+    UnknownKind { kind: String },
+    #[error("node `{node}` does not exist")]
+    UnknownNode { node: String },
+    /// The node is in the graph, but its kind is not loaded.
+    #[error("node `{node}` has an unknown kind `{kind}`")]
+    NodeOfUnknownKind { node: String, kind: String },
+    #[error("kind `{kind}` has no {} socket `{socket}`", if *.output { "output" } else { "input" })]
+    UnknownSocket {
+        node: String,
+        kind: String,
+        socket: String,
+        output: bool,
+    },
+    #[error(
+        "`{from}` is {from_type:?} but `{to}` takes {to_type:?}; sockets of different types are never converted"
+    )]
+    TypeMismatch {
+        from: SocketRef,
+        to: SocketRef,
+        from_type: SocketType,
+        to_type: SocketType,
+    },
+    #[error("`{from}` → `{to}`: a node cannot feed itself")]
+    FeedsItself { from: SocketRef, to: SocketRef },
+    #[error("`{from}` → `{to}` would make a cycle: `{}` already feeds `{}`", .to.node, .from.node)]
+    Cycle { from: SocketRef, to: SocketRef },
+    #[error("node `{node}`: kind `{kind}` has no parameter `{param}`")]
+    UnknownParam {
+        node: String,
+        kind: String,
+        param: String,
+    },
+    #[error("node `{node}`: parameter `{param}`: {source}")]
+    BadParam {
+        node: String,
+        param: String,
+        source: ParamError,
+    },
+    /// The text is not RON of [`Clipboard`]; `source` has the line and column.
+    #[error("the clipboard does not hold Atelier nodes: {source}")]
+    NotNodes { source: ron::error::SpannedError },
+    #[error("the clipboard holds no nodes")]
+    EmptyClipboard,
+}
+
+/// For front ends that still report errors as text.
+impl From<EditError> for String {
+    fn from(e: EditError) -> String {
+        e.to_string()
+    }
+}
 
 /// A node id not yet in the graph: `base`, else `base_2`, `base_3`, …
 pub fn unique_id(graph: &Graph, base: &str) -> String {
@@ -39,9 +95,11 @@ pub fn add_node(
     registry: &Registry,
     kind: &str,
     pos: (f32, f32),
-) -> Result<String, String> {
+) -> Result<String, EditError> {
     if registry.get(kind).is_none() {
-        return Err(format!("unknown node kind `{kind}`"));
+        return Err(EditError::UnknownKind {
+            kind: kind.to_string(),
+        });
     }
     let id = unique_id(graph, kind);
     let mut node = Node::new(kind);
@@ -74,50 +132,32 @@ pub fn check_link(
     registry: &Registry,
     from: &SocketRef,
     to: &SocketRef,
-) -> Result<(), String> {
-    let socket_type =
-        |r: &SocketRef, output: bool| -> Result<crate::registry::SocketType, String> {
-            let node = graph
-                .nodes
-                .get(&r.node)
-                .ok_or_else(|| format!("node `{}` does not exist", r.node))?;
-            let kind = registry
-                .get(&node.kind)
-                .ok_or_else(|| format!("node `{}` has an unknown kind `{}`", r.node, node.kind))?;
-            let desc = &kind.desc;
-            let socket = if output {
-                desc.output(&r.socket)
-            } else {
-                desc.input(&r.socket)
-            };
-            socket.map(|s| s.ty).ok_or_else(|| {
-                format!(
-                    "kind `{}` has no {} socket `{}`",
-                    node.kind,
-                    if output { "output" } else { "input" },
-                    r.socket
-                )
-            })
-        };
-    let from_type = socket_type(from, true)?;
-    let to_type = socket_type(to, false)?;
+) -> Result<(), EditError> {
+    let from_type = socket_type(graph, registry, from, true)?;
+    let to_type = socket_type(graph, registry, to, false)?;
     if from_type != to_type {
-        return Err(format!(
-            "`{from}` is {from_type:?} but `{to}` takes {to_type:?}; sockets of different types are never converted"
-        ));
+        return Err(EditError::TypeMismatch {
+            from: from.clone(),
+            to: to.clone(),
+            from_type,
+            to_type,
+        });
     }
     if from.node == to.node {
-        return Err(format!("`{from}` → `{to}`: a node cannot feed itself"));
+        return Err(EditError::FeedsItself {
+            from: from.clone(),
+            to: to.clone(),
+        });
     }
     // A cycle: `to`'s node already reaches `from`'s node downstream.
     let mut stack = vec![to.node.as_str()];
     let mut seen = BTreeSet::new();
     while let Some(n) = stack.pop() {
         if n == from.node {
-            return Err(format!(
-                "`{from}` → `{to}` would make a cycle: `{}` already feeds `{}`",
-                to.node, from.node
-            ));
+            return Err(EditError::Cycle {
+                from: from.clone(),
+                to: to.clone(),
+            });
         }
         if seen.insert(n) {
             stack.extend(
@@ -132,13 +172,47 @@ pub fn check_link(
     Ok(())
 }
 
+/// The type of an output (`output`) or input socket of a node in the graph.
+fn socket_type(
+    graph: &Graph,
+    registry: &Registry,
+    r: &SocketRef,
+    output: bool,
+) -> Result<SocketType, EditError> {
+    let node = graph
+        .nodes
+        .get(&r.node)
+        .ok_or_else(|| EditError::UnknownNode {
+            node: r.node.clone(),
+        })?;
+    let kind = registry
+        .get(&node.kind)
+        .ok_or_else(|| EditError::NodeOfUnknownKind {
+            node: r.node.clone(),
+            kind: node.kind.clone(),
+        })?;
+    let socket = if output {
+        kind.desc.output(&r.socket)
+    } else {
+        kind.desc.input(&r.socket)
+    };
+    socket
+        .map(|s| s.ty)
+        .ok_or_else(|| EditError::UnknownSocket {
+            node: r.node.clone(),
+            kind: node.kind.clone(),
+            socket: r.socket.clone(),
+            output,
+        })
+}
+
 /// Links `from` to `to`, replacing the link that fed `to` before (an input takes one link).
 pub fn connect(
     graph: &mut Graph,
     registry: &Registry,
     from: SocketRef,
     to: SocketRef,
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     check_link(graph, registry, &from, &to)?;
     graph.links.retain(|l| l.to() != &to);
     graph.connect(from, to);
@@ -157,22 +231,26 @@ pub fn set_param(
     node: &str,
     param: &str,
     value: ParamValue,
-) -> Result<(), String> {
+) -> Result<(), EditError> {
     let n = graph
         .nodes
         .get_mut(node)
-        .ok_or_else(|| format!("node `{node}` does not exist"))?;
+        .ok_or_else(|| EditError::UnknownNode {
+            node: node.to_string(),
+        })?;
     let desc = registry
         .get(&n.kind)
         .and_then(|k| k.desc.param(param))
-        .ok_or_else(|| {
-            format!(
-                "node `{node}`: kind `{}` has no parameter `{param}`",
-                n.kind
-            )
+        .ok_or_else(|| EditError::UnknownParam {
+            node: node.to_string(),
+            kind: n.kind.clone(),
+            param: param.to_string(),
         })?;
-    crate::registry::validate_param(desc, &value)
-        .map_err(|why| format!("node `{node}`: parameter `{param}`: {why}"))?;
+    crate::registry::validate_param(desc, &value).map_err(|source| EditError::BadParam {
+        node: node.to_string(),
+        param: param.to_string(),
+        source,
+    })?;
     if value == desc.default {
         n.params.remove(param);
     } else {
@@ -215,11 +293,11 @@ pub fn copy(graph: &Graph, ids: &[String]) -> String {
 
 /// Pastes clipboard text: every node gets a new id (the old id as the base) and moves by
 /// `offset`; links among the pasted nodes follow them. Returns the new ids.
-pub fn paste(graph: &mut Graph, text: &str, offset: (f32, f32)) -> Result<Vec<String>, String> {
-    let clip: Clipboard = ron::from_str(text.trim())
-        .map_err(|e| format!("the clipboard does not hold Atelier nodes: {e}"))?;
+pub fn paste(graph: &mut Graph, text: &str, offset: (f32, f32)) -> Result<Vec<String>, EditError> {
+    let clip: Clipboard =
+        ron::from_str(text.trim()).map_err(|source| EditError::NotNodes { source })?;
     if clip.nodes.is_empty() {
-        return Err("the clipboard holds no nodes".to_string());
+        return Err(EditError::EmptyClipboard);
     }
     let mut renamed = BTreeMap::new();
     for (old, node) in clip.nodes {

@@ -1,7 +1,7 @@
 //! RON load/save of [`Graph`] with format versioning and atomic writes.
 
 use super::Graph;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The graph file format this build writes and reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -87,8 +87,9 @@ struct FormatProbe {
 
 /// One step per historical format: `MIGRATIONS[v]` turns a format-`v` document into format
 /// `v + 1`. Format 1 is the first published format, so no step exists yet; the loader already
-/// runs the chain so that adding format 2 is a matter of appending a function.
-type Migration = fn(ron::Value) -> Result<ron::Value, String>;
+/// runs the chain so that adding format 2 is a matter of appending a function. A step fails
+/// as RON's own conversions do (`ron::Error::Message` for what it says in words).
+type Migration = fn(ron::Value) -> Result<ron::Value, ron::Error>;
 const MIGRATIONS: &[(u32, Migration)] = &[];
 
 fn spanned(path: &str, e: &ron::error::SpannedError) -> GraphFileError {
@@ -120,10 +121,10 @@ pub fn from_ron_str(text: &str, path: &str) -> Result<Graph, GraphFileError> {
                     found: probe.format,
                     why: format!("no known graph format {v} (the first format is 1)"),
                 })?;
-            value = (step.1)(value).map_err(|why| GraphFileError::Migration {
+            value = (step.1)(value).map_err(|e| GraphFileError::Migration {
                 path: path.to_string(),
                 found: probe.format,
-                why,
+                why: e.to_string(),
             })?;
         }
         let mut graph: Graph = value.into_rust().map_err(|e| GraphFileError::Migration {
@@ -164,7 +165,7 @@ pub fn to_ron_string(graph: &Graph) -> Result<String, GraphFileError> {
 pub fn load(path: impl AsRef<Path>) -> Result<Graph, GraphFileError> {
     let path = path.as_ref();
     let shown = path.display().to_string();
-    let text = crate::input_file::read_to_string(path).map_err(|source| GraphFileError::Read {
+    let text = crate::files::read_to_string(path).map_err(|source| GraphFileError::Read {
         path: shown.clone(),
         source,
     })?;
@@ -176,33 +177,8 @@ pub fn load(path: impl AsRef<Path>) -> Result<Graph, GraphFileError> {
 pub fn save(graph: &Graph, path: impl AsRef<Path>) -> Result<(), GraphFileError> {
     let path = path.as_ref();
     let text = to_ron_string(graph)?;
-    write_atomically(path, text.as_bytes()).map_err(|source| GraphFileError::Write {
+    crate::files::write_atomically(path, text.as_bytes()).map_err(|source| GraphFileError::Write {
         path: path.display().to_string(),
         source,
     })
-}
-
-/// Writes `bytes` to `path` through a sibling temporary file and a rename.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let tmp = sibling_temp(path);
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// A temporary path in the same folder (rename is only atomic within one file system).
-pub fn sibling_temp(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".to_string());
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }

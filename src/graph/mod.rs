@@ -7,48 +7,13 @@
 pub mod edit;
 mod file;
 
-pub use file::{
-    FORMAT_VERSION, GraphFileError, from_ron_str, load, save, sibling_temp as file_sibling_temp,
-    to_ron_string, write_atomically,
-};
+pub use file::{FORMAT_VERSION, GraphFileError, from_ron_str, load, save, to_ron_string};
+
+pub use crate::registry::ParamValue;
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt;
-
-/// A parameter value as written in a graph or a descriptor.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum ParamValue {
-    Bool(bool),
-    Number(f64),
-    Vector(Vec<f64>),
-    Text(String),
-}
-
-impl ParamValue {
-    pub fn as_f64(&self) -> Option<f64> {
-        match self {
-            ParamValue::Number(v) => Some(*v),
-            ParamValue::Bool(b) => Some(if *b { 1.0 } else { 0.0 }),
-            _ => None,
-        }
-    }
-}
-
-impl fmt::Display for ParamValue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ParamValue::Bool(b) => write!(f, "{b}"),
-            ParamValue::Number(v) => write!(f, "{v}"),
-            ParamValue::Vector(v) => {
-                let parts: Vec<String> = v.iter().map(|x| x.to_string()).collect();
-                write!(f, "({})", parts.join(", "))
-            }
-            ParamValue::Text(s) => write!(f, "{s:?}"),
-        }
-    }
-}
 
 /// One node of the graph. Its id is the key in [`Graph::nodes`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -129,6 +94,13 @@ pub struct Exposed {
     pub range: (f64, f64),
 }
 
+/// Text that is not `node.socket`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{text}` is not a socket reference; expected `node.socket`")]
+pub struct SocketRefError {
+    pub text: String,
+}
+
 /// `node.socket`, the endpoint of a link.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct SocketRef {
@@ -145,14 +117,14 @@ impl SocketRef {
     }
 
     /// Parses `node.socket`; the node id is everything before the last dot.
-    pub fn parse(text: &str) -> Result<Self, String> {
+    pub fn parse(text: &str) -> Result<Self, SocketRefError> {
         match text.rsplit_once('.') {
             Some((node, socket)) if !node.is_empty() && !socket.is_empty() => {
                 Ok(SocketRef::new(node, socket))
             }
-            _ => Err(format!(
-                "`{text}` is not a socket reference; expected `node.socket`"
-            )),
+            _ => Err(SocketRefError {
+                text: text.to_string(),
+            }),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Node-kind descriptors (`nodes/**/*.ron`): what the artist sees and what the compiler checks.
 
+use super::ParamValue;
 use super::socket::{Precision, SocketType};
-use crate::graph::ParamValue;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -141,7 +141,7 @@ pub struct Descriptor {
     #[serde(default)]
     pub bypass: BTreeMap<String, String>,
     #[serde(default)]
-    pub tiers: BTreeMap<crate::compile::Tier, TierOverride>,
+    pub tiers: BTreeMap<super::Tier, TierOverride>,
 }
 
 impl Descriptor {

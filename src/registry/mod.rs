@@ -1,11 +1,18 @@
 //! Node kinds: descriptors from `nodes/**/*.ron`, WGSL from `shaders/**/*.wgsl` composed with
 //! naga_oil and reflected with naga. A kind loads only when its descriptor and its WGSL agree.
 
+mod check;
+mod condition;
 mod descriptor;
+mod error;
 mod explain;
 mod reflect;
+mod scene_features;
+mod scene_variants;
 mod shader;
 mod socket;
+mod tier;
+mod value;
 
 pub use descriptor::{
     Builtin, Category, Descriptor, ParamDesc, ParamType, PassDesc, SocketDesc, TierOverride,
@@ -14,28 +21,21 @@ pub use reflect::{
     BindingKind, ReflectedBinding, ReflectedPass, Reflection, SamplerKind, UniformField,
     UniformLayout,
 };
-pub use shader::{ComposedShader, ShaderDiagnostic, ShaderLibrary, collect_files};
-pub use socket::{Precision, SocketType, TargetFormat};
+pub use shader::{ComposedShader, ShaderDiagnostic, ShaderLibrary};
 
-use crate::graph::ParamValue;
+use crate::files::{collect_files, contained_path};
+pub use check::validate_param;
+pub use condition::{Condition, ConditionError};
+pub use error::{ParamError, RegistryError};
+pub use scene_features::SceneFeatures;
+pub use scene_variants::SceneVariants;
+pub use socket::{Precision, SocketType, TargetFormat};
+pub use tier::{Tier, TierError};
+pub use value::ParamValue;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-
-/// Why a kind (or the shader library) failed to load.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum RegistryError {
-    #[error("{file}: {message}")]
-    Descriptor { file: String, message: String },
-    #[error("{0}")]
-    Shader(ShaderDiagnostic),
-    #[error("{descriptor} and {shader} disagree: {message}")]
-    Mismatch {
-        descriptor: String,
-        shader: String,
-        message: String,
-    },
-}
 
 /// A loaded node kind.
 #[derive(Debug, Clone)]
@@ -48,13 +48,13 @@ pub struct NodeKind {
     /// Composed WGSL for shader kinds (and for the scene kind, its rasterization shader).
     pub shader: Option<Arc<KindShader>>,
     /// `desc.identity`, parsed once.
-    pub identity: Option<crate::compile::Condition>,
+    pub identity: Option<Condition>,
 }
 
 #[derive(Debug)]
 pub struct KindShader {
-    /// The project's `shaders/` folder (scene variants are composed from it).
-    pub shaders_root: PathBuf,
+    /// The scene kind's material variants (`None` for every other kind).
+    pub variants: Option<SceneVariants>,
     pub file: PathBuf,
     pub composed: ComposedShader,
     pub reflection: Reflection,
@@ -82,7 +82,7 @@ fn declared_kind_name(file: &Path) -> String {
     struct NameOnly {
         name: String,
     }
-    crate::input_file::read_to_string(file)
+    crate::files::read_to_string(file)
         .ok()
         .and_then(|text| ron::from_str::<NameOnly>(&text).ok())
         .map(|d| d.name)
@@ -104,221 +104,6 @@ pub struct RegistryReload {
 
 fn shown(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
-}
-
-/// Resolves `rel` under `base`, refusing paths that leave it (`../../etc`).
-pub fn contained_path(base: &Path, rel: &str) -> Result<PathBuf, String> {
-    let rel_path = Path::new(rel);
-    if rel_path.is_absolute() {
-        return Err(format!(
-            "`{rel}` is absolute; use a path inside {}",
-            base.display()
-        ));
-    }
-    let mut depth = 0i32;
-    for c in rel_path.components() {
-        match c {
-            std::path::Component::ParentDir => depth -= 1,
-            std::path::Component::Normal(_) => depth += 1,
-            std::path::Component::CurDir => {}
-            _ => return Err(format!("`{rel}` is not a relative path")),
-        }
-        if depth < 0 {
-            return Err(format!("`{rel}` escapes {}", base.display()));
-        }
-    }
-    Ok(base.join(rel_path))
-}
-
-/// A path relative to `folder` that may lead beside it (`../assets/`) but never out of both
-/// `folder` and the project: file textures, which graphs share from `assets/`.
-pub fn path_beside(folder: &Path, rel: &str, project_root: &Path) -> Result<PathBuf, String> {
-    if Path::new(rel).is_absolute() {
-        return Err(format!(
-            "`{rel}` is absolute; give a path relative to the graph's folder"
-        ));
-    }
-    let path = lexical(&folder.join(rel));
-    if path.starts_with(lexical(project_root)) || path.starts_with(lexical(folder)) {
-        Ok(path)
-    } else {
-        Err(format!(
-            "`{rel}` escapes the project ({}) and the graph's folder",
-            project_root.display()
-        ))
-    }
-}
-
-/// An absolute path with `.` and `..` resolved by name (no file-system access, no symlinks).
-fn lexical(path: &Path) -> PathBuf {
-    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-    let mut out = PathBuf::new();
-    for c in absolute.components() {
-        match c {
-            std::path::Component::ParentDir => {
-                out.pop();
-            }
-            std::path::Component::CurDir => {}
-            other => out.push(other),
-        }
-    }
-    out
-}
-
-fn check_value(p: &ParamDesc, v: &ParamValue) -> Result<(), String> {
-    let ok = match (p.ty, v) {
-        (ParamType::Float | ParamType::Int | ParamType::Enum, ParamValue::Number(_)) => true,
-        (ParamType::Bool, ParamValue::Bool(_)) => true,
-        (ParamType::Color, ParamValue::Vector(c)) => c.len() == 3 || c.len() == 4,
-        (ParamType::Vec2, ParamValue::Vector(c)) => c.len() == 2,
-        (ParamType::Text, ParamValue::Text(_)) => true,
-        _ => false,
-    };
-    if !ok {
-        return Err(format!("value {v} does not fit a {:?} parameter", p.ty));
-    }
-    let numbers: Vec<f64> = match v {
-        ParamValue::Number(x) => vec![*x],
-        ParamValue::Vector(xs) => xs.clone(),
-        _ => vec![],
-    };
-    if numbers.iter().any(|x| !x.is_finite()) {
-        return Err(format!("value {v} is not a finite number"));
-    }
-    if p.ty == ParamType::Enum {
-        let i = numbers[0];
-        if i < 0.0 || i.fract() != 0.0 || i as usize >= p.options.len() {
-            return Err(format!(
-                "enum value {i} is not an index into options {:?}",
-                p.options
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Validates a parameter value against its descriptor (type, finiteness, enum index).
-pub fn validate_param(p: &ParamDesc, v: &ParamValue) -> Result<(), String> {
-    check_value(p, v)
-}
-
-fn check_descriptor(desc: &Descriptor) -> Vec<String> {
-    let mut errors = Vec::new();
-    if desc.outputs.len() + desc.internals.len() > 64 {
-        errors.push("a kind has at most 64 outputs and internal targets".to_string());
-    }
-    let mut names = std::collections::BTreeSet::new();
-    for s in desc
-        .inputs
-        .iter()
-        .chain(&desc.outputs)
-        .chain(&desc.internals)
-    {
-        let is_output_named_like_input =
-            desc.output(&s.name).is_some() && desc.input(&s.name).is_some();
-        if !names.insert(s.name.clone()) && !is_output_named_like_input {
-            errors.push(format!("socket name `{}` is used twice", s.name));
-        }
-        if s.name.contains('.') || s.name.is_empty() {
-            errors.push(format!(
-                "socket name `{}` must be non-empty and contain no `.`",
-                s.name
-            ));
-        }
-    }
-    for p in &desc.params {
-        if let Err(e) = check_value(p, &p.default) {
-            errors.push(format!("parameter `{}` default: {e}", p.name));
-        }
-        if let (Some((lo, hi)), ParamValue::Number(d)) = (p.range, &p.default) {
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                errors.push(format!(
-                    "parameter `{}` has an invalid range ({lo}, {hi})",
-                    p.name
-                ));
-            } else if *d < lo || *d > hi {
-                errors.push(format!(
-                    "parameter `{}` default {d} is outside its range ({lo}, {hi})",
-                    p.name
-                ));
-            }
-        }
-    }
-    match (desc.builtin, &desc.shader) {
-        (None, None) => errors.push("a node kind needs `shader` (or is built in)".to_string()),
-        (Some(Builtin::Image | Builtin::Output), Some(_)) => {
-            errors.push("built-in kinds `image` and `output` take no shader".to_string())
-        }
-        _ => {}
-    }
-    for pass in &desc.passes {
-        for n in pass.inputs.iter().chain(&pass.outputs) {
-            if desc.target(n).is_none() {
-                errors.push(format!(
-                    "pass `{}` names `{n}`, which is not an input, output or internal target",
-                    pass.name
-                ));
-            }
-        }
-        for n in &pass.outputs {
-            if desc.input(n).is_some() && desc.output(n).is_none() {
-                errors.push(format!("pass `{}` writes input `{n}`", pass.name));
-            }
-        }
-    }
-    for (tier, o) in &desc.tiers {
-        for (name, v) in &o.params {
-            match desc.param(name) {
-                None => errors.push(format!(
-                    "tier {tier:?} overrides unknown parameter `{name}`"
-                )),
-                Some(p) => {
-                    if let Err(e) = check_value(p, v) {
-                        errors.push(format!("tier {tier:?} parameter `{name}`: {e}"));
-                    }
-                }
-            }
-        }
-        if let Some(s) = o.scale
-            && !(s.is_finite() && s > 0.0 && s <= 4.0)
-        {
-            errors.push(format!("tier {tier:?} scale {s} must be in (0, 4]"));
-        }
-        for (name, prec) in &o.precision {
-            match desc.target(name) {
-                None => errors.push(format!(
-                    "tier {tier:?} sets the precision of unknown target `{name}`"
-                )),
-                Some(s) if s.ty == SocketType::Depth && *prec == Precision::Half => errors.push(
-                    format!("tier {tier:?} cannot make depth target `{name}` half precision"),
-                ),
-                _ => {}
-            }
-        }
-    }
-    for (out, inp) in &desc.bypass {
-        match (desc.output(out), desc.input(inp)) {
-            (Some(o), Some(i)) if o.ty == i.ty => {}
-            (Some(_), Some(_)) => {
-                errors.push(format!("bypass `{out}` ← `{inp}` joins different types"))
-            }
-            _ => errors.push(format!("bypass `{out}` ← `{inp}` names an unknown socket")),
-        }
-    }
-    if let Some(cond) = &desc.identity {
-        if let Err(e) = crate::compile::Condition::parse(cond) {
-            errors.push(format!("identity condition `{cond}`: {e}"));
-        } else if let Ok(c) = crate::compile::Condition::parse(cond) {
-            for name in c.params() {
-                if desc.param(&name).is_none() {
-                    errors.push(format!(
-                        "identity condition names unknown parameter `{name}`"
-                    ));
-                }
-            }
-        }
-    }
-    errors
 }
 
 impl Registry {
@@ -404,28 +189,27 @@ impl Registry {
         let result = if file.exists() {
             load_kind(&root, &shaders_dir, library, file)
         } else {
-            Err(vec![RegistryError::Descriptor {
+            let kind = self
+                .kinds
+                .values()
+                .find(|k| k.source == file)
+                .map(|k| k.desc.name.clone())
+                .unwrap_or_else(|| declared_kind_name(file));
+            Err(vec![RegistryError::Deleted {
                 file: shown(&root, file),
-                message: "the descriptor was deleted; its kind keeps its last good version"
-                    .to_string(),
+                kind,
             }])
         };
         match result {
             Ok(kind) => {
                 if let Some(existing) = self.kinds.get(&kind.desc.name).filter(|k| k.source != file)
                 {
-                    let message = format!(
-                        "kind `{}` is already defined by {}",
-                        kind.desc.name,
-                        existing.file.display()
-                    );
-                    self.file_errors.insert(
-                        file.to_path_buf(),
-                        vec![RegistryError::Descriptor {
-                            file: shown(&root, file),
-                            message,
-                        }],
-                    );
+                    let duplicate = RegistryError::Duplicate {
+                        file: shown(&root, file),
+                        kind: kind.desc.name.clone(),
+                        defined_by: existing.file.display().to_string(),
+                    };
+                    self.file_errors.insert(file.to_path_buf(), vec![duplicate]);
                     return None;
                 }
                 // A renamed kind: the file's previous kind goes.
@@ -524,6 +308,24 @@ impl Registry {
         self.collect_errors();
         report
     }
+
+    /// The loaded kinds a file (or a folder of files) belongs to: kinds whose descriptor it
+    /// is, whose shader it is, or whose composed shader imports it. Hot reload names exactly
+    /// these when the file's new version fails, so a front end can badge them (an error in
+    /// `bleeding_blend.wgsl` concerns `bleeding_blend`, not `blend`).
+    pub fn kinds_of_file(&self, file: &Path) -> Vec<String> {
+        self.kinds
+            .iter()
+            .filter(|(_, k)| {
+                k.source.starts_with(file)
+                    || k.shader.as_ref().is_some_and(|s| {
+                        s.file.starts_with(file)
+                            || s.composed.files.iter().any(|f| f.starts_with(file))
+                    })
+            })
+            .map(|(name, _)| name.clone())
+            .collect()
+    }
 }
 
 /// Loads one descriptor and its shader.
@@ -534,86 +336,132 @@ pub fn load_kind(
     file: &Path,
 ) -> Result<NodeKind, Vec<RegistryError>> {
     let file_shown = shown(root, file);
-    let derr = |message: String| RegistryError::Descriptor {
-        file: file_shown.clone(),
-        message,
-    };
-    let text = crate::input_file::read_to_string(file)
-        .map_err(|e| vec![derr(format!("cannot read: {e}"))])?;
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let mut desc: Descriptor = options.from_str(&text).map_err(|e| {
-        vec![derr(format!(
-            "{}:{}: malformed descriptor: {}",
-            e.span.start.line, e.span.start.col, e.code
-        ))]
-    })?;
-    desc.normalize_passes();
-    let problems = check_descriptor(&desc);
-    if !problems.is_empty() {
-        return Err(problems
-            .into_iter()
-            .map(|m| derr(format!("kind `{}`: {m}", desc.name)))
-            .collect());
-    }
+    let desc = read_descriptor(file, &file_shown)?;
     let shader = match &desc.shader {
         None => None,
-        Some(rel) => {
-            let path = contained_path(shaders_dir, rel)
-                .map_err(|e| vec![derr(format!("shader path {e}"))])?;
-            if !path.exists() {
-                return Err(vec![derr(format!(
-                    "kind `{}`: shader file shaders/{rel} does not exist",
-                    desc.name
-                ))]);
-            }
-            // The scene shader is validated with every material feature on; scenes run the
-            // variant of the features they use (`scene::variant`).
-            let composed = if desc.builtin == Some(Builtin::Scene) {
-                let source = crate::input_file::read_to_string(&path)
-                    .map_err(|e| vec![derr(format!("shaders/{rel}: cannot read shader: {e}"))])?;
-                library.compose_variant(
-                    &source,
-                    &path,
-                    &crate::scene::variant::SceneFeatures::all().defs(),
-                )
-            } else {
-                library.compose_file(&path)
-            }
-            .map_err(|d| vec![RegistryError::Shader(d)])?;
-            let reflection = if desc.builtin == Some(Builtin::Scene) {
-                Reflection {
-                    uniform: None,
-                    passes: Vec::new(),
-                }
-            } else {
-                reflect::reflect(&desc, &composed).map_err(|msgs| {
-                    msgs.into_iter()
-                        .map(|message| RegistryError::Mismatch {
-                            descriptor: file_shown.clone(),
-                            shader: format!("shaders/{rel}"),
-                            message,
-                        })
-                        .collect::<Vec<_>>()
-                })?
-            };
-            Some(Arc::new(KindShader {
-                shaders_root: shaders_dir.to_path_buf(),
-                file: path,
-                composed,
-                reflection,
-            }))
-        }
+        Some(rel) => Some(Arc::new(load_kind_shader(
+            shaders_dir,
+            library,
+            &desc,
+            rel,
+            &file_shown,
+        )?)),
     };
     let identity = desc
         .identity
         .as_deref()
-        .and_then(|c| crate::compile::Condition::parse(c).ok());
+        .and_then(|c| Condition::parse(c).ok());
     Ok(NodeKind {
         desc,
         file: PathBuf::from(file_shown),
         source: file.to_path_buf(),
         shader,
         identity,
+    })
+}
+
+/// Reads, parses and validates a descriptor; `file_shown` is its path in messages.
+fn read_descriptor(file: &Path, file_shown: &str) -> Result<Descriptor, Vec<RegistryError>> {
+    let text = crate::files::read_to_string(file).map_err(|e| {
+        vec![RegistryError::Unreadable {
+            file: file_shown.to_string(),
+            source: Arc::new(e),
+        }]
+    })?;
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut desc: Descriptor = options.from_str(&text).map_err(|e| {
+        vec![RegistryError::Malformed {
+            file: file_shown.to_string(),
+            line: e.span.start.line,
+            col: e.span.start.col,
+            code: e.code,
+        }]
+    })?;
+    desc.normalize_passes();
+    let problems = check::check_descriptor(&desc);
+    if !problems.is_empty() {
+        return Err(problems
+            .into_iter()
+            .map(|problem| RegistryError::Invalid {
+                file: file_shown.to_string(),
+                kind: desc.name.clone(),
+                problem,
+            })
+            .collect());
+    }
+    Ok(desc)
+}
+
+/// Composes and reflects the WGSL `rel` (under `shaders/`) of a validated descriptor.
+fn load_kind_shader(
+    shaders_dir: &Path,
+    library: &mut ShaderLibrary,
+    desc: &Descriptor,
+    rel: &str,
+    file_shown: &str,
+) -> Result<KindShader, Vec<RegistryError>> {
+    let path = contained_path(shaders_dir, rel).map_err(|source| {
+        vec![RegistryError::ShaderPath {
+            file: file_shown.to_string(),
+            kind: desc.name.clone(),
+            source,
+        }]
+    })?;
+    if !path.exists() {
+        return Err(vec![RegistryError::MissingShader {
+            file: file_shown.to_string(),
+            kind: desc.name.clone(),
+            shader: rel.to_string(),
+        }]);
+    }
+    // The scene shader is validated with every material feature on; scenes run the variant
+    // of the features they use (`SceneVariants`, composed from this source and a copy of the
+    // library when a frame is prepared).
+    let mut variants = None;
+    let composed = if desc.builtin == Some(Builtin::Scene) {
+        let source = crate::files::read_to_string(&path).map_err(|e| {
+            vec![RegistryError::UnreadableShader {
+                file: file_shown.to_string(),
+                kind: desc.name.clone(),
+                shader: rel.to_string(),
+                source: Arc::new(e),
+            }]
+        })?;
+        let all = library.compose_variant(&source, &path, &SceneFeatures::all().defs());
+        if all.is_ok() {
+            let copy = library
+                .duplicate()
+                .map_err(|d| d.into_iter().map(RegistryError::Shader).collect::<Vec<_>>())?;
+            variants = Some(SceneVariants::new(source, &path, copy));
+        }
+        all
+    } else {
+        library.compose_file(&path)
+    }
+    .map_err(|d| vec![RegistryError::Shader(d)])?;
+    let reflection = if desc.builtin == Some(Builtin::Scene) {
+        Reflection {
+            uniform: None,
+            passes: Vec::new(),
+        }
+    } else {
+        reflect::reflect(desc, &composed).map_err(|messages| {
+            messages
+                .into_iter()
+                .map(|message| RegistryError::Mismatch {
+                    descriptor: file_shown.to_string(),
+                    shader: format!("shaders/{rel}"),
+                    kind: desc.name.clone(),
+                    message,
+                })
+                .collect::<Vec<_>>()
+        })?
+    };
+    Ok(KindShader {
+        variants,
+        file: path,
+        composed,
+        reflection,
     })
 }

@@ -31,6 +31,8 @@ impl std::fmt::Display for ShaderDiagnostic {
     }
 }
 
+impl std::error::Error for ShaderDiagnostic {}
+
 /// A composed, validated shader module.
 #[derive(Debug, Clone)]
 pub struct ComposedShader {
@@ -268,13 +270,13 @@ impl ShaderLibrary {
         let lib_dir = root.join("lib");
         let mut files = Vec::new();
         if lib_dir.is_dir() {
-            collect_files(&lib_dir, "wgsl", &mut files);
+            crate::files::collect_files(&lib_dir, "wgsl", &mut files);
         }
         let mut errors = Vec::new();
-        let mut pending: BTreeMap<String, (PathBuf, String, Vec<String>)> = BTreeMap::new();
+        let mut sources = Vec::new();
         for file in files {
             let shown = relative(root, &file);
-            let source = match crate::input_file::read_to_string(&file) {
+            let source = match crate::files::read_to_string(&file) {
                 Ok(s) => s,
                 Err(e) => {
                     errors.push(ShaderDiagnostic {
@@ -287,6 +289,38 @@ impl ShaderLibrary {
                     continue;
                 }
             };
+            sources.push((file, source));
+        }
+        lib.register(sources, &mut errors);
+        if errors.is_empty() {
+            Ok(lib)
+        } else {
+            Err(errors)
+        }
+    }
+
+    /// A second library with the same modules, built from the sources this one holds (no file
+    /// is read): the scene kind composes its variants with it, outside the registry's lock.
+    pub fn duplicate(&self) -> Result<Self, Vec<ShaderDiagnostic>> {
+        let mut lib = ShaderLibrary::empty(&self.root);
+        let mut errors = Vec::new();
+        lib.register(self.modules.values().cloned().collect(), &mut errors);
+        if errors.is_empty() {
+            Ok(lib)
+        } else {
+            Err(errors)
+        }
+    }
+
+    /// Registers modules with naga_oil, each after the modules it imports.
+    fn register(&mut self, sources: Vec<(PathBuf, String)>, errors: &mut Vec<ShaderDiagnostic>) {
+        let root = self.root.clone();
+        let root = root.as_path();
+        let lib_dir = root.join("lib");
+        let lib = self;
+        let mut pending: BTreeMap<String, (PathBuf, String, Vec<String>)> = BTreeMap::new();
+        for (file, source) in sources {
+            let shown = relative(root, &file);
             let (name, imports, _) = naga_oil::compose::get_preprocessor_data(&source);
             let Some(name) = name else {
                 errors.push(ShaderDiagnostic {
@@ -346,11 +380,6 @@ impl ShaderLibrary {
                     }
                 }
             }
-        }
-        if errors.is_empty() {
-            Ok(lib)
-        } else {
-            Err(errors)
         }
     }
 
@@ -494,7 +523,7 @@ impl ShaderLibrary {
     /// Composes and validates the WGSL at `path` (absolute, or relative to `shaders/`).
     pub fn compose_file(&mut self, path: &Path) -> Result<ComposedShader, ShaderDiagnostic> {
         let shown = relative(&self.root, path);
-        let source = crate::input_file::read_to_string(path).map_err(|e| ShaderDiagnostic {
+        let source = crate::files::read_to_string(path).map_err(|e| ShaderDiagnostic {
             file: shown.clone(),
             line: None,
             col: None,
@@ -561,39 +590,5 @@ impl ShaderLibrary {
             files,
             source_hash: hash,
         })
-    }
-}
-
-/// All files under `dir` with the extension, sorted so that loading is deterministic.
-/// Symlinked folders are followed once each: a folder already walked (by its canonical path)
-/// is skipped, so a link back to `.` or to an ancestor cannot make the walk endless.
-pub fn collect_files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
-    let mut walked = std::collections::HashSet::new();
-    collect_files_once(dir, ext, out, &mut walked);
-}
-
-fn collect_files_once(
-    dir: &Path,
-    ext: &str,
-    out: &mut Vec<PathBuf>,
-    walked: &mut std::collections::HashSet<PathBuf>,
-) {
-    let Ok(canonical) = std::fs::canonicalize(dir) else {
-        return;
-    };
-    if !walked.insert(canonical) {
-        return;
-    }
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            collect_files_once(&path, ext, out, walked);
-        } else if path.extension().is_some_and(|e| e == ext) {
-            out.push(path);
-        }
     }
 }

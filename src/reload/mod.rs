@@ -1,19 +1,65 @@
 //! Hot reload: file changes → exact invalidation of node kinds, graphs and assets, with the
 //! last good version rendering until a new one parses, validates and composes (re_renderer's
-//! policy). The editor and `atelier watch` both drive a [`LiveSession`].
+//! policy). `atelier watch` drives a [`LiveSession`] (the project, the graph and the watcher);
+//! the editor drives a [`LiveProject`] (the same without the graph, which its document owns).
 
+mod apply;
 mod watcher;
 
 pub use watcher::{DEBOUNCE, Watcher, relevant};
 
+use crate::compile::CompileErrors;
+use crate::graph::{Graph, GraphFileError};
 use crate::project::{LoadedGraph, Project};
 use crate::registry::RegistryError;
 use crate::render::Renderer;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+/// A new version that was not taken; the last good version keeps rendering.
+#[derive(Debug, thiserror::Error)]
+pub enum ReloadError {
+    /// A kind's descriptor or WGSL, or a `shaders/lib` module, failed to load.
+    #[error("{error}")]
+    Kind {
+        /// Boxed: a registry error is large, and reload errors travel in `Result`s.
+        error: Box<RegistryError>,
+        /// The loaded kinds the failing file belongs to (its descriptor, its shader, or a
+        /// module their shader imports): they keep their last good version.
+        kinds: Vec<String>,
+    },
+    /// Kinds reloaded with sockets or parameters the graph no longer fits.
+    #[error(
+        "{}: no longer compiles with the reloaded kind(s): {errors}",
+        .graph.display()
+    )]
+    GraphNoLongerCompiles {
+        graph: PathBuf,
+        errors: CompileErrors,
+    },
+    /// The graph file changed into a graph that does not compile (a cycle, a wrong link).
+    #[error("{}: {errors}", .graph.display())]
+    GraphDoesNotCompile {
+        graph: PathBuf,
+        errors: CompileErrors,
+    },
+    /// The graph file changed into one that does not load.
+    #[error(transparent)]
+    GraphFile(#[from] GraphFileError),
+}
+
+impl ReloadError {
+    /// The node kinds the error is about (none: it is about the graph).
+    pub fn kinds(&self) -> &[String] {
+        match self {
+            ReloadError::Kind { kinds, .. } => kinds,
+            _ => &[],
+        }
+    }
+}
+
 /// What one batch of file changes did.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct ReloadReport {
     /// The files that changed.
     pub files: Vec<PathBuf>,
@@ -27,7 +73,7 @@ pub struct ReloadReport {
     /// Scenes, textures or images changed (they re-upload on the next render).
     pub assets: Vec<PathBuf>,
     /// Problems with the new versions; the last good versions keep rendering.
-    pub errors: Vec<String>,
+    pub errors: Vec<ReloadError>,
 }
 
 impl ReloadReport {
@@ -69,7 +115,17 @@ impl ReloadReport {
     }
 }
 
-/// A project, a graph and the watcher over their files.
+/// A project and the watcher over its files, without a graph of its own: the front end keeps
+/// the graph (the editor, in its document with its undo history) and hands it to
+/// [`LiveProject::apply`].
+pub struct LiveProject {
+    pub project: Project,
+    /// Scene rendered instead of the graph's own (watched too).
+    pub scene: Option<PathBuf>,
+    watch: Watch,
+}
+
+/// A project, a graph and the watcher over their files (`atelier watch`).
 pub struct LiveSession {
     pub project: Project,
     pub graph: LoadedGraph,
@@ -77,6 +133,11 @@ pub struct LiveSession {
     pub unsaved_edits: bool,
     /// Scene rendered instead of the graph's own (watched too).
     pub scene: Option<PathBuf>,
+    watch: Watch,
+}
+
+/// The watcher, and the files it does not report.
+struct Watch {
     watcher: Watcher,
     /// Files the front end writes itself (`atelier watch -o`): a change to them is its own
     /// output, not an edit, or every render would trigger the next.
@@ -87,14 +148,14 @@ fn absolute(p: &Path) -> PathBuf {
     std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
-impl LiveSession {
+impl Watch {
     /// Opens the project with its root made absolute (so watcher paths match registry paths)
     /// and starts watching `shaders/`, `nodes/`, the graph's folder and the scene's folder.
-    pub fn open(
+    fn open(
         project_root: &Path,
         graph: &Path,
         scene: Option<PathBuf>,
-    ) -> Result<LiveSession, String> {
+    ) -> Result<(Project, LoadedGraph, Option<PathBuf>, Watch), String> {
         let root = absolute(project_root);
         let project = Project::open(&root)?;
         let graph_path = absolute(graph);
@@ -112,20 +173,14 @@ impl LiveSession {
         {
             folders.push(parent.to_path_buf());
         }
-        let watcher = Watcher::new(&folders)?;
-        Ok(LiveSession {
-            project,
-            graph,
-            unsaved_edits: false,
-            scene,
-            watcher,
+        let watch = Watch {
+            watcher: Watcher::new(&folders)?,
             own_outputs: Vec::new(),
-        })
+        };
+        Ok((project, graph, scene, watch))
     }
 
-    /// Marks `path` as written by the front end: its changes are never reported. The path
-    /// need not exist yet; it is compared in the watcher's absolute form.
-    pub fn ignore_own_output(&mut self, path: &Path) {
+    fn ignore(&mut self, path: &Path) {
         let absolute_path = match (path.parent(), path.file_name()) {
             (Some(parent), Some(name)) => {
                 let parent = if parent.as_os_str().is_empty() {
@@ -140,100 +195,100 @@ impl LiveSession {
         self.own_outputs.push(absolute_path);
     }
 
-    /// Waits up to `timeout` for file changes (empty on timeout, and when only the front
-    /// end's own outputs changed).
-    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+    fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
         let mut changed = self.watcher.wait(timeout)?;
         changed.retain(|p| !self.own_outputs.contains(p));
         Ok(changed)
+    }
+}
+
+impl LiveProject {
+    /// Opens the project (its root made absolute, so watcher paths match registry paths) and
+    /// the graph, and starts watching `shaders/`, `nodes/`, the graph's folder and the scene's
+    /// folder. The graph is returned for the front end to keep.
+    pub fn open(
+        project_root: &Path,
+        graph: &Path,
+        scene: Option<PathBuf>,
+    ) -> Result<(LiveProject, LoadedGraph), String> {
+        let (project, graph, scene, watch) = Watch::open(project_root, graph, scene)?;
+        let live = LiveProject {
+            project,
+            scene,
+            watch,
+        };
+        Ok((live, graph))
+    }
+
+    /// Marks `path` as written by the front end: its changes are never reported. The path
+    /// need not exist yet; it is compared in the watcher's absolute form.
+    pub fn ignore_own_output(&mut self, path: &Path) {
+        self.watch.ignore(path);
+    }
+
+    /// Waits up to `timeout` for file changes (empty on timeout, and when only the front
+    /// end's own outputs changed).
+    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+        self.watch.wait(timeout)
+    }
+
+    /// Applies changed files to the project, given the front end's `graph`: kinds through
+    /// the registry's exact invalidation, assets by dropping the renderer's uploads. When the
+    /// graph's file changed into a good graph (and `unsaved_edits` is false) its new version
+    /// comes back for the front end to take.
+    pub fn apply(
+        &mut self,
+        changed: &[PathBuf],
+        graph: &LoadedGraph,
+        unsaved_edits: bool,
+        renderer: &mut Renderer,
+    ) -> (ReloadReport, Option<Graph>) {
+        apply::apply(&mut self.project, graph, unsaved_edits, changed, renderer)
+    }
+}
+
+impl LiveSession {
+    /// Opens the project with its root made absolute (so watcher paths match registry paths)
+    /// and starts watching `shaders/`, `nodes/`, the graph's folder and the scene's folder.
+    pub fn open(
+        project_root: &Path,
+        graph: &Path,
+        scene: Option<PathBuf>,
+    ) -> Result<LiveSession, String> {
+        let (project, graph, scene, watch) = Watch::open(project_root, graph, scene)?;
+        Ok(LiveSession {
+            project,
+            graph,
+            unsaved_edits: false,
+            scene,
+            watch,
+        })
+    }
+
+    /// Marks `path` as written by the front end: its changes are never reported. The path
+    /// need not exist yet; it is compared in the watcher's absolute form.
+    pub fn ignore_own_output(&mut self, path: &Path) {
+        self.watch.ignore(path);
+    }
+
+    /// Waits up to `timeout` for file changes (empty on timeout, and when only the front
+    /// end's own outputs changed).
+    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+        self.watch.wait(timeout)
     }
 
     /// Applies changed files: kinds through the registry's exact invalidation, the graph
     /// (unless it has unsaved edits), assets by dropping the renderer's uploads.
     pub fn apply(&mut self, changed: &[PathBuf], renderer: &mut Renderer) -> ReloadReport {
-        let root = self.project.root.clone();
-        let mut report = ReloadReport {
-            files: changed.to_vec(),
-            ..Default::default()
-        };
-        let (kind_files, other): (Vec<PathBuf>, Vec<PathBuf>) =
-            changed.iter().cloned().partition(|p| {
-                p.starts_with(root.join("shaders")) || p.starts_with(root.join("nodes"))
-            });
-        if !kind_files.is_empty() {
-            let r = self.project.registry.reload(&kind_files);
-            for kind in &r.reloaded {
-                renderer.executor.pipelines.forget_kind(kind);
-                if kind == "scene" {
-                    renderer.invalidate_assets();
-                }
-            }
-            report.kinds = r.reloaded;
-            report
-                .errors
-                .extend(r.errors.iter().map(RegistryError::to_string));
-            // A kind that changed its sockets or parameters may no longer fit the graph.
-            let used = report
-                .kinds
-                .iter()
-                .any(|k| self.graph.graph.nodes.values().any(|n| &n.kind == k));
-            if used {
-                let check = crate::compile::compile(
-                    &self.graph.graph,
-                    &self.project.registry,
-                    &Default::default(),
-                );
-                if let Err(errors) = check
-                    && !matches!(
-                        errors.0.as_slice(),
-                        [crate::compile::CompileError::NoOutput]
-                    )
-                {
-                    report.errors.push(format!(
-                        "{}: no longer compiles with the reloaded kind(s): {errors}",
-                        self.graph.path.display()
-                    ));
-                }
-            }
-        }
-        for path in other {
-            if path == self.graph.path {
-                if self.unsaved_edits {
-                    report.graph_conflict = true;
-                    continue;
-                }
-                match crate::graph::load(&path) {
-                    Ok(g) => {
-                        // A graph that loads but does not compile (a cycle, a wrong link) is
-                        // not good either.
-                        let check = crate::compile::compile(
-                            &g,
-                            &self.project.registry,
-                            &Default::default(),
-                        );
-                        match check {
-                            Err(errors)
-                                if !matches!(
-                                    errors.0.as_slice(),
-                                    [crate::compile::CompileError::NoOutput]
-                                ) =>
-                            {
-                                report.errors.push(format!("{}: {errors}", path.display()));
-                            }
-                            _ => {
-                                self.graph.graph = g;
-                                report.graph = true;
-                            }
-                        }
-                    }
-                    Err(e) => report.errors.push(e.to_string()),
-                }
-            } else if path.extension().is_some_and(|e| e != "ron") {
-                report.assets.push(path);
-            }
-        }
-        if !report.assets.is_empty() {
-            renderer.invalidate_assets();
+        let (report, graph) = apply::apply(
+            &mut self.project,
+            &self.graph,
+            self.unsaved_edits,
+            changed,
+            renderer,
+        );
+        if let Some(g) = graph {
+            self.graph.graph = g;
         }
         report
     }

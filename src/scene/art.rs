@@ -18,6 +18,62 @@ use std::path::{Path, PathBuf};
 
 pub const FORMAT: &str = "atelier-art/1";
 
+/// Why a sidecar cannot be read or written; `path` is the sidecar.
+#[derive(Debug, thiserror::Error)]
+pub enum ArtError {
+    #[error("{}: cannot read: {source}", .path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// Not JSON of a [`SceneArt`]; `line` and `col` (1-based) are where the parser stopped.
+    #[error("{}: not an art-direction file: {source}", .path.display())]
+    Malformed {
+        path: PathBuf,
+        line: usize,
+        col: usize,
+        source: serde_json::Error,
+    },
+    #[error("{}: format `{found}` is not `{FORMAT}`", .path.display())]
+    Format { path: PathBuf, found: String },
+    #[error("{}: proxy `{name}`: {source}", .path.display())]
+    Proxy {
+        path: PathBuf,
+        name: String,
+        source: ProxyError,
+    },
+    #[error("{}: cannot remove: {source}", .path.display())]
+    Remove {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{source}")]
+    Serialize { source: serde_json::Error },
+    #[error("{}: {source}", .path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// For front ends that still report errors as text.
+impl From<ArtError> for String {
+    fn from(e: ArtError) -> String {
+        e.to_string()
+    }
+}
+
+/// Why a proxy's settings cannot make a shape.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProxyError {
+    #[error("center and size must be finite, and sizes > 0")]
+    Shape,
+    #[error("unknown channel `{channel}`")]
+    UnknownChannel { channel: String },
+    #[error("channel `{channel}` is not finite")]
+    NotFinite { channel: String },
+}
+
 /// A scene's art direction (the sidecar's content).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -104,25 +160,35 @@ impl SceneArt {
     }
 
     /// Reads a sidecar; a missing file is no art direction.
-    pub fn read(path: &Path) -> Result<SceneArt, String> {
-        let text = match crate::input_file::read_to_string(path) {
+    pub fn read(path: &Path) -> Result<SceneArt, ArtError> {
+        let text = match crate::files::read_to_string(path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(SceneArt::new()),
-            Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
+            Err(source) => {
+                return Err(ArtError::Read {
+                    path: path.to_path_buf(),
+                    source,
+                });
+            }
         };
-        let art: SceneArt = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not an art-direction file: {e}", path.display()))?;
+        let art: SceneArt = serde_json::from_str(&text).map_err(|source| ArtError::Malformed {
+            path: path.to_path_buf(),
+            line: source.line(),
+            col: source.column(),
+            source,
+        })?;
         if art.format != FORMAT {
-            return Err(format!(
-                "{}: format `{}` is not `{FORMAT}`",
-                path.display(),
-                art.format
-            ));
+            return Err(ArtError::Format {
+                path: path.to_path_buf(),
+                found: art.format,
+            });
         }
         for proxy in &art.proxies {
-            proxy
-                .check()
-                .map_err(|why| format!("{}: proxy `{}`: {why}", path.display(), proxy.name))?;
+            proxy.check().map_err(|source| ArtError::Proxy {
+                path: path.to_path_buf(),
+                name: proxy.name.clone(),
+                source,
+            })?;
         }
         Ok(art)
     }
@@ -130,30 +196,36 @@ impl SceneArt {
     /// The art direction of the scene file at `scene` (its sidecar; none: empty).
     pub fn of_scene(scene: &Path) -> Result<SceneArt, super::SceneError> {
         let sidecar = path_for(scene);
-        SceneArt::read(&sidecar).map_err(|what| super::SceneError {
+        SceneArt::read(&sidecar).map_err(|e| super::SceneError {
             file: sidecar.display().to_string(),
-            what,
+            what: e.to_string(),
         })
     }
 
     /// Writes atomically; an empty art direction removes the file.
-    pub fn write(&self, path: &Path) -> Result<(), String> {
+    pub fn write(&self, path: &Path) -> Result<(), ArtError> {
         if self.is_empty() {
             return match std::fs::remove_file(path) {
                 Ok(()) => Ok(()),
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-                Err(e) => Err(format!("{}: cannot remove: {e}", path.display())),
+                Err(source) => Err(ArtError::Remove {
+                    path: path.to_path_buf(),
+                    source,
+                }),
             };
         }
         self.write_always(path)
     }
 
     /// Writes atomically, even when empty (an autosave records that everything was reset).
-    pub fn write_always(&self, path: &Path) -> Result<(), String> {
-        let mut text = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
+    pub fn write_always(&self, path: &Path) -> Result<(), ArtError> {
+        let mut text =
+            serde_json::to_string_pretty(self).map_err(|source| ArtError::Serialize { source })?;
         text.push('\n');
-        crate::graph::write_atomically(path, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))
+        crate::files::write_atomically(path, text.as_bytes()).map_err(|source| ArtError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// The painted offset of one channel of one vertex.
@@ -260,17 +332,20 @@ impl SceneArt {
 
 impl ProxyShape {
     /// Checks the settings; returns the control values every vertex carries.
-    pub fn check(&self) -> Result<[[f32; 4]; 4], String> {
+    pub fn check(&self) -> Result<[[f32; 4]; 4], ProxyError> {
         let finite = self.center.iter().chain(&self.size).all(|v| v.is_finite());
         if !finite || self.size.iter().any(|s| *s <= 0.0) {
-            return Err("center and size must be finite, and sizes > 0".to_string());
+            return Err(ProxyError::Shape);
         }
         let mut control = [[0.0f32; 4]; 4];
         for (channel, value) in &self.controls {
-            let (map, c) =
-                channel_slot(channel).ok_or_else(|| format!("unknown channel `{channel}`"))?;
+            let (map, c) = channel_slot(channel).ok_or_else(|| ProxyError::UnknownChannel {
+                channel: channel.clone(),
+            })?;
             if !value.is_finite() {
-                return Err(format!("channel `{channel}` is not finite"));
+                return Err(ProxyError::NotFinite {
+                    channel: channel.clone(),
+                });
             }
             control[map][c] = value.clamp(-CONTROL_LIMIT, CONTROL_LIMIT);
         }
@@ -279,7 +354,7 @@ impl ProxyShape {
 
     /// The proxy as a scene mesh: unit geometry scaled and moved into place, every vertex
     /// carrying the proxy's control values.
-    pub fn mesh(&self) -> Result<Mesh, String> {
+    pub fn mesh(&self) -> Result<Mesh, ProxyError> {
         let control = self.check()?;
         let (positions, normals, uvs, indices) = match self.primitive {
             Primitive::Sphere => super::generate::uv_sphere(0.5, 16, 24),
@@ -312,5 +387,62 @@ impl ProxyShape {
             node: None,
             morph: None,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_malformed_sidecar_is_refused_at_its_line_and_column() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("still_life.art.json");
+        // The second line ends after `"format": `: the value is missing at line 2.
+        std::fs::write(&path, "{\n  \"format\": }\n").expect("write");
+        match SceneArt::read(&path) {
+            Err(ArtError::Malformed {
+                path: p, line, col, ..
+            }) => {
+                assert_eq!(p, path);
+                assert_eq!((line, col), (2, 13));
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = SceneArt::read(&path).expect_err("malformed");
+        assert!(
+            e.to_string()
+                .starts_with(&format!("{}: not an art-direction file: ", path.display())),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_bad_proxy_names_itself_and_the_channel() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("s.art.json");
+        let mut art = SceneArt::new();
+        art.proxies.push(ProxyShape {
+            name: "glow".to_string(),
+            primitive: Primitive::Sphere,
+            center: [0.0; 3],
+            size: [1.0; 3],
+            feather: 0.0,
+            controls: BTreeMap::from([("pigment.nope".to_string(), 1.0)]),
+        });
+        art.write(&path).expect("written");
+        let e = SceneArt::read(&path).expect_err("unknown channel");
+        assert!(
+            matches!(&e, ArtError::Proxy { name, source: ProxyError::UnknownChannel { channel }, .. }
+                if name == "glow" && channel == "pigment.nope"),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: proxy `glow`: unknown channel `pigment.nope`",
+                path.display()
+            )
+        );
     }
 }

@@ -387,17 +387,8 @@ pub struct MaterialOverrides {
     pub specular_transparency_mix: f32,
 }
 
-/// The override parameters of the `scene` kind: (value, mix) names, in
-/// [`MaterialOverrides`] order. `nodes/scene/scene.ron` declares them.
-pub const OVERRIDES: [(&str, &str); 7] = [
-    ("tint", "tint_mix"),
-    ("diffuse_factor", "diffuse_factor_mix"),
-    ("shade_wrap", "shade_wrap_mix"),
-    ("shade_color", "shade_color_mix"),
-    ("cangiante", "cangiante_mix"),
-    ("dilute", "dilute_mix"),
-    ("specular_transparency", "specular_transparency_mix"),
-];
+/// The override parameters of the `scene` kind (the compiler lists them in the plan).
+pub use crate::compile::MATERIAL_OVERRIDES as OVERRIDES;
 
 impl Default for MaterialOverrides {
     /// The descriptor's defaults: every mix 0, so nothing changes.

@@ -4,13 +4,13 @@
 pub mod animation;
 pub mod art;
 pub mod generate;
-mod gltf_import;
+mod gltf;
 pub mod gpu;
 pub mod material;
 pub mod variant;
 pub mod view;
 
-pub use gltf_import::{SceneError, load_from_bytes, load_gltf};
+pub use self::gltf::{SceneError, load_from_bytes, load_gltf};
 
 /// Imports a glTF file and applies its art-direction sidecar ([`art::path_for`]), when there
 /// is one: what every render of the scene sees.

@@ -5,13 +5,7 @@
 use super::{Camera, Scene};
 use glam::{Mat4, Vec4};
 
-/// Eye depths (scene units along the view direction) of the nearest and the farthest surface
-/// in view.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VisibleDepth {
-    pub near: f32,
-    pub far: f32,
-}
+pub use crate::compile::VisibleDepth;
 
 /// The camera of `scene` at `time`: the file's camera, moved by the animation when the file
 /// animates it (what the scene pass renders without an editor camera).

@@ -1,0 +1,127 @@
+//! `atelier bench`: what a graph costs, or (`--tradeoff`) what each quality tier costs and
+//! how far it is from `reference`.
+
+use super::{FrameArgs, load, open_project};
+use crate::graph::SocketRef;
+use crate::project::{LoadedGraph, Project};
+use crate::render::Renderer;
+use anyhow::bail;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `atelier bench`.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    graph: PathBuf,
+    #[command(flatten)]
+    frame: FrameArgs,
+    #[arg(long, value_parser = SocketRef::parse)]
+    target: Option<SocketRef>,
+    /// Timed frames (after the warm-up).
+    #[arg(long, default_value_t = 20)]
+    frames: usize,
+    #[arg(long, default_value_t = 3)]
+    warmup: usize,
+    /// Render every tier, time it and compare it with `reference` (FLIP, PSNR).
+    #[arg(long)]
+    tradeoff: bool,
+    /// With --tradeoff: write tradeoff.md, tradeoff.csv and tradeoff.png (time against
+    /// error) here.
+    #[arg(short = 'o', long = "output")]
+    output: Option<PathBuf>,
+    /// Print JSON instead of Markdown.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(super) fn run(project: Option<&Path>, args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.frames == 0 || args.frames > 100_000 || args.warmup > 100_000 {
+        bail!("--frames must be 1..=100000 and --warmup at most 100000");
+    }
+    let project = open_project(project, &args.graph).map_err(anyhow::Error::msg)?;
+    let loaded = load(&project, &args.graph).map_err(anyhow::Error::msg)?;
+    let mut renderer = Renderer::new_headless()?;
+    if args.tradeoff {
+        tradeoff(args, &mut renderer, &project, &loaded)?;
+    } else {
+        measure(args, &mut renderer, &project, &loaded)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The benchmark of the graph at one tier, printed as Markdown or JSON.
+fn measure(
+    args: &BenchArgs,
+    renderer: &mut Renderer,
+    project: &Project,
+    loaded: &LoadedGraph,
+) -> anyhow::Result<()> {
+    let options = crate::bench::BenchOptions {
+        width: args.frame.size.0,
+        height: args.frame.size.1,
+        tier: args.frame.quality,
+        warmup: args.warmup,
+        frames: args.frames,
+        target: args.target.clone(),
+    };
+    let report =
+        crate::bench::bench(renderer, project, loaded, &options).map_err(anyhow::Error::msg)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        print!("{}", report.markdown());
+    }
+    Ok(())
+}
+
+/// Every tier timed and compared with `reference`: printed, and with `-o` written as
+/// Markdown, CSV and a plot.
+fn tradeoff(
+    args: &BenchArgs,
+    renderer: &mut Renderer,
+    project: &Project,
+    loaded: &LoadedGraph,
+) -> anyhow::Result<()> {
+    let (width, height) = args.frame.size;
+    let results = crate::bench::tradeoff(
+        renderer,
+        project,
+        loaded,
+        width,
+        height,
+        args.warmup,
+        args.frames,
+    )
+    .map_err(anyhow::Error::msg)?;
+    let md = crate::bench::tradeoff_markdown(
+        &args.graph.display().to_string(),
+        &renderer.ctx.adapter_name(),
+        width,
+        height,
+        &results,
+    );
+    if let Some(dir) = &args.output {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("{}: cannot create folder: {e}", dir.display()))?;
+        let csv = crate::bench::tradeoff_csv(&results);
+        let title = format!(
+            "{} at {width}x{height}: time against error per tier",
+            args.graph.display()
+        );
+        let plot = crate::bench::tradeoff_plot(&title, &results).map_err(anyhow::Error::msg)?;
+        for (name, bytes) in [
+            ("tradeoff.md", md.as_bytes()),
+            ("tradeoff.csv", csv.as_bytes()),
+            ("tradeoff.png", plot.as_slice()),
+        ] {
+            crate::files::write_atomically(&dir.join(name), bytes)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", dir.join(name).display()))?;
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&results)?);
+    } else {
+        print!("{md}");
+    }
+    Ok(())
+}

@@ -1,0 +1,602 @@
+//! The editor's frame and its panels: toolbar, log, inspector, art direction, operation
+//! breakdown, the palette and recovery windows, and the keyboard shortcuts. Each panel draws
+//! from the app, changes only its own widget state and returns [`Action`]s; the frame applies
+//! them ([`EditorApp::act`]) right after the panel that asked, so the rest of the frame sees
+//! the result as before.
+
+use super::art::ArtPanel;
+use super::canvas::{CanvasAction, NodeDecor};
+use super::commands::Action;
+use super::inspector;
+use super::palette;
+use super::presets::Shelf;
+use super::state::{EditorApp, LogLevel};
+use super::timeline::Timeline;
+use crate::compile::Tier;
+use std::path::Path;
+use std::time::Instant;
+
+/// How many frame times the editor keeps.
+const FRAME_TIMES: usize = 240;
+
+/// The state of the panels' own widgets.
+pub(super) struct Panels {
+    pub(super) palette_open: bool,
+    palette_search: String,
+    /// The toolbar's "Open…" field.
+    open_path: String,
+    /// The style preset shelf.
+    pub(super) shelf: Shelf,
+    /// Playback of the scene's glTF animation.
+    pub(super) timeline: Timeline,
+    /// PaintFX, proxies, material and NoiseFX of the scene.
+    pub(super) art: ArtPanel,
+    /// Hides what changes from run to run (pass times), for snapshot tests and screenshots.
+    pub(super) stable_text: bool,
+    /// Where the viewport picture was drawn last frame (screen points).
+    pub(super) viewport_rect: Option<egui::Rect>,
+    /// The last brush dab of the stroke in progress (picture pixels).
+    pub(super) last_dab: Option<egui::Pos2>,
+}
+
+impl Panels {
+    pub(super) fn new(project_root: &Path) -> Panels {
+        Panels {
+            palette_open: false,
+            palette_search: String::new(),
+            open_path: String::new(),
+            shelf: Shelf::new(project_root),
+            timeline: Timeline::default(),
+            art: ArtPanel::default(),
+            stable_text: false,
+            viewport_rect: None,
+            last_dab: None,
+        }
+    }
+}
+
+impl EditorApp {
+    /// One frame of the whole editor.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = &ui.ctx().clone();
+        let started = Instant::now();
+        self.poll_reload();
+        self.panels.shelf.refresh(ctx);
+        let actions = self.shortcuts(ctx);
+        self.act(ctx, actions);
+        let actions = self.top_bar(ui);
+        self.act(ctx, actions);
+        self.status_bar(ui);
+        let actions = egui::Panel::left("inspector")
+            .default_size(290.0)
+            .resizable(true)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .show(ui, |ui| self.inspector_ui(ui))
+                    .inner
+            })
+            .inner;
+        self.act(ctx, actions);
+        let actions = egui::Panel::right("viewer")
+            .default_size(560.0)
+            .resizable(true)
+            .show(ui, |ui| {
+                let mut actions = self.viewport_ui(ui);
+                ui.separator();
+                actions.extend(self.art_ui(ui));
+                ui.separator();
+                actions.extend(self.breakdown_ui(ui));
+                actions
+            })
+            .inner;
+        self.act(ctx, actions);
+        let actions = egui::CentralPanel::default()
+            .show(ui, |ui| self.canvas_ui(ui))
+            .inner;
+        self.act(ctx, actions);
+        let actions = self.palette_window(ctx);
+        self.act(ctx, actions);
+        let actions = self.recovery_window(ctx);
+        self.act(ctx, actions);
+        // A drag's last change arrives with the release; the gesture ends after it.
+        if ctx.input(|i| !i.pointer.any_down()) {
+            self.doc.end_gesture();
+        }
+        let duration = self.scene_duration();
+        if self.panels.timeline.tick(duration) {
+            self.preview.needs_render = true;
+        }
+        if self.panels.timeline.playing {
+            ctx.request_repaint();
+        }
+        if self.preview.needs_render {
+            self.render();
+            ctx.request_repaint();
+        }
+        self.autosave();
+        self.frame_times.push(started.elapsed().as_secs_f32());
+        if self.frame_times.len() > FRAME_TIMES {
+            self.frame_times.remove(0);
+        }
+    }
+
+    fn shortcuts(&self, ctx: &egui::Context) -> Vec<Action> {
+        let typing = ctx.egui_wants_keyboard_input();
+        let (undo, redo, save, delete, add, events) = ctx.input(|i| {
+            let cmd = i.modifiers.command;
+            (
+                cmd && !i.modifiers.shift && i.key_pressed(egui::Key::Z),
+                cmd && (i.key_pressed(egui::Key::Y)
+                    || (i.modifiers.shift && i.key_pressed(egui::Key::Z))),
+                cmd && i.key_pressed(egui::Key::S),
+                i.key_pressed(egui::Key::Delete) || i.key_pressed(egui::Key::Backspace),
+                i.modifiers.shift && i.key_pressed(egui::Key::A),
+                i.events.clone(),
+            )
+        });
+        let mut actions = Vec::new();
+        if save {
+            actions.push(Action::Save);
+        }
+        if typing {
+            return actions;
+        }
+        if undo {
+            actions.push(Action::Undo);
+        }
+        if redo {
+            actions.push(Action::Redo);
+        }
+        let selected = self.canvas.selected(ctx);
+        if delete && !selected.is_empty() {
+            actions.push(Action::Canvas(CanvasAction::Remove(selected.clone())));
+        }
+        if add {
+            actions.push(Action::OpenPalette);
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::Home)) {
+            actions.push(Action::Fit);
+        }
+        for e in events {
+            match e {
+                egui::Event::Copy | egui::Event::Cut => actions.push(Action::Copy {
+                    nodes: selected.clone(),
+                    cut: matches!(e, egui::Event::Cut),
+                }),
+                egui::Event::Paste(text) => actions.push(Action::Paste(text)),
+                _ => {}
+            }
+        }
+        actions
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let ctx = &ui.ctx().clone();
+        let mut actions = Vec::new();
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                self.file_buttons(ui, &mut actions);
+                ui.separator();
+                self.graph_buttons(ui, ctx, &mut actions);
+                ui.separator();
+                let preview = &mut self.preview;
+                let before = (preview.tier, preview.thumbnails);
+                egui::ComboBox::from_id_salt("tier")
+                    .selected_text(preview.tier.name())
+                    .show_ui(ui, |ui| {
+                        for t in Tier::ALL {
+                            ui.selectable_value(&mut preview.tier, t, t.name());
+                        }
+                    });
+                ui.checkbox(&mut preview.thumbnails, "thumbnails");
+                if before != (preview.tier, preview.thumbnails) {
+                    actions.push(Action::Rerender);
+                }
+            });
+        });
+        actions
+    }
+
+    /// The graph's name (• when unsaved), Save, Open…, Undo and Redo.
+    fn file_buttons(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let name = self
+            .doc
+            .path()
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let dirty = if self.doc.is_dirty() { " •" } else { "" };
+        ui.strong(format!("{name}{dirty}"));
+        ui.separator();
+        if ui.button("Save").on_hover_text("Ctrl+S, atomic").clicked() {
+            actions.push(Action::Save);
+        }
+        ui.menu_button("Open…", |ui| {
+            ui.label("graph file (relative to the project)");
+            ui.text_edit_singleline(&mut self.panels.open_path);
+            if ui.button("Open").clicked() {
+                let p = self.session.project.root.join(&self.panels.open_path);
+                actions.push(Action::Open(p));
+                ui.close();
+            }
+        });
+        if ui
+            .add_enabled(self.doc.can_undo(), egui::Button::new("Undo"))
+            .on_hover_text("Ctrl+Z")
+            .clicked()
+        {
+            actions.push(Action::Undo);
+        }
+        if ui
+            .add_enabled(self.doc.can_redo(), egui::Button::new("Redo"))
+            .on_hover_text("Ctrl+Shift+Z or Ctrl+Y")
+            .clicked()
+        {
+            actions.push(Action::Redo);
+        }
+    }
+
+    /// Add node…, Fit, Arrange, Frame, Copy and Paste.
+    fn graph_buttons(&self, ui: &mut egui::Ui, ctx: &egui::Context, actions: &mut Vec<Action>) {
+        if ui
+            .button("Add node…")
+            .on_hover_text("Shift+A; right-click the canvas, or drop a wire on it")
+            .clicked()
+        {
+            actions.push(Action::OpenPalette);
+        }
+        if ui
+            .button("Fit")
+            .on_hover_text("show the whole graph (Home)")
+            .clicked()
+        {
+            actions.push(Action::Fit);
+        }
+        if ui
+            .button("Arrange")
+            .on_hover_text("lay the nodes out in columns, sources on the left")
+            .clicked()
+        {
+            actions.push(Action::Arrange);
+        }
+        let selected = self.canvas.selected(ctx);
+        if ui
+            .button("Frame")
+            .on_hover_text("a named backdrop around the selected nodes")
+            .clicked()
+        {
+            actions.push(Action::AddFrame(selected.clone()));
+        }
+        if ui.button("Copy").clicked() {
+            actions.push(Action::Copy {
+                nodes: selected,
+                cut: false,
+            });
+        }
+        if ui.button("Paste").clicked()
+            && let Some(text) = self.clipboard.clone()
+        {
+            actions.push(Action::Paste(text));
+        }
+    }
+
+    fn status_bar(&self, ui: &mut egui::Ui) {
+        egui::Panel::bottom("log")
+            .resizable(true)
+            .default_size(110.0)
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    if let Some(why) = &self.refusal {
+                        ui.colored_label(
+                            egui::Color32::from_rgb(240, 160, 60),
+                            format!("refused: {why}"),
+                        );
+                    } else if let Some((x, y, v)) = self.preview.probe {
+                        ui.monospace(format!(
+                            "({x}, {y}) = {:.4} {:.4} {:.4} {:.4}",
+                            v[0], v[1], v[2], v[3]
+                        ));
+                    } else {
+                        ui.label("");
+                    }
+                });
+                ui.separator();
+                egui::ScrollArea::vertical()
+                    .stick_to_bottom(true)
+                    .show(ui, |ui| {
+                        for (level, message) in &self.log {
+                            let color = match level {
+                                LogLevel::Info => ui.visuals().weak_text_color(),
+                                LogLevel::Warning => egui::Color32::from_rgb(230, 170, 60),
+                                LogLevel::Error => egui::Color32::from_rgb(240, 90, 70),
+                            };
+                            ui.colored_label(color, message);
+                        }
+                    });
+            });
+    }
+
+    /// Style presets, the focused node's parameters, the style parameters and the frames.
+    fn inspector_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let selected = self.canvas.selected(ui.ctx());
+        let focus = if selected.len() == 1 {
+            selected.first().cloned()
+        } else {
+            self.focus.clone()
+        };
+        // Presets first: the quickest way to a look (thesis 6.1.1).
+        let graph_path = self.doc.path().to_path_buf();
+        let shelf = &mut self.panels.shelf;
+        let mut actions: Vec<Action> = egui::CollapsingHeader::new("Style presets")
+            .default_open(true)
+            .show(ui, |ui| shelf.show(ui, &graph_path))
+            .body_returned
+            .unwrap_or_default()
+            .into_iter()
+            .map(Action::Shelf)
+            .collect();
+        ui.separator();
+        ui.heading("Inspector");
+        let in_use = self
+            .preview
+            .plan
+            .as_ref()
+            .map(|p| p.scene_relative.as_slice())
+            .unwrap_or_default();
+        let (graph, registry) = (self.doc.graph(), &self.session.project.registry);
+        match &focus {
+            Some(id) => actions.extend(
+                inspector::node_params(ui, graph, registry, id, in_use)
+                    .into_iter()
+                    .map(Action::Change),
+            ),
+            None => {
+                ui.label("select a node to edit its parameters");
+            }
+        }
+        ui.separator();
+        ui.heading("Style parameters");
+        if graph.exposed.is_empty() {
+            ui.label("the graph exposes none");
+        }
+        actions.extend(
+            inspector::exposed_params(ui, graph, registry, in_use)
+                .into_iter()
+                .map(Action::Change),
+        );
+        actions.extend(self.frames_ui(ui));
+        actions
+    }
+
+    /// The graph's frames: rename or remove each.
+    fn frames_ui(&self, ui: &mut egui::Ui) -> Vec<Action> {
+        let mut actions = Vec::new();
+        if self.doc.graph().frames.is_empty() {
+            return actions;
+        }
+        ui.separator();
+        ui.heading("Frames");
+        let mut remove = None;
+        let mut rename = None;
+        for (i, f) in self.doc.graph().frames.iter().enumerate() {
+            ui.horizontal(|ui| {
+                let mut name = f.name.clone();
+                if ui.text_edit_singleline(&mut name).changed() {
+                    rename = Some((i, name));
+                }
+                if ui
+                    .small_button("✖")
+                    .on_hover_text("remove the frame")
+                    .clicked()
+                {
+                    remove = Some(i);
+                }
+            });
+        }
+        if let Some((i, name)) = rename {
+            actions.push(Action::RenameFrame(i, name));
+        }
+        if let Some(i) = remove {
+            actions.push(Action::RemoveFrame(i));
+        }
+        actions
+    }
+
+    /// Art direction of the scene (thesis 6.1: material, mapped and proxy control).
+    fn art_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let scene = self.scene_path();
+        let disabled = match (&scene, self.doc.art_path()) {
+            (None, _) => Some("the graph renders no scene".to_string()),
+            (Some(_), None) => {
+                Some("the scene's art-direction file could not be read (see the log)".to_string())
+            }
+            _ => None,
+        };
+        let view = super::art::ArtView {
+            scene: scene.as_deref().and_then(|p| self.renderer.scene(p)),
+            art: &self.doc.art,
+            project_root: &self.session.project.root,
+            disabled,
+        };
+        let panel = &mut self.panels.art;
+        let max_height = (ui.available_height() * 0.6).max(120.0);
+        egui::CollapsingHeader::new("Art direction")
+            .default_open(true)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .id_salt("art direction")
+                    .max_height(max_height)
+                    .show(ui, |ui| panel.show(ui, &view))
+                    .inner
+            })
+            .body_returned
+            .unwrap_or_default()
+            .into_iter()
+            .map(Action::Art)
+            .collect()
+    }
+
+    fn breakdown_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        ui.heading("Operation breakdown");
+        let Some(plan) = &self.preview.plan else {
+            ui.label("not rendered yet");
+            return Vec::new();
+        };
+        let stable = self.panels.stable_text;
+        let stats = self.preview.stats.clone().unwrap_or_default();
+        let total = if stable {
+            "–".to_string()
+        } else {
+            format!("{:.1}", stats.total_ms)
+        };
+        ui.label(format!(
+            "{} passes · {}x{} {} · {total} ms · targets {:.1} MiB ({:.1} MiB without reuse)",
+            plan.passes.len(),
+            plan.width,
+            plan.height,
+            plan.tier.name(),
+            plan.memory_bytes as f64 / (1024.0 * 1024.0),
+            plan.memory_bytes_without_reuse as f64 / (1024.0 * 1024.0),
+        ));
+        let timing = if self.renderer.ctx.timestamps {
+            "GPU timestamps"
+        } else {
+            "CPU wall clock per pass (the adapter has no timestamps)"
+        };
+        ui.label(egui::RichText::new(timing).weak().small());
+        // One row per pass, then the muted nodes; only the rows in view are laid out, so a
+        // plan of a thousand passes costs what a screenful does.
+        let muted: Vec<&str> = plan
+            .elided
+            .iter()
+            .filter(|e| e.reason == "muted")
+            .map(|e| e.node.as_str())
+            .collect();
+        let rows = plan.passes.len() + muted.len();
+        let row_height = ui.spacing().interact_size.y;
+        let mut toggles = Vec::new();
+        egui::ScrollArea::vertical()
+            .id_salt("breakdown")
+            .auto_shrink([false, true])
+            .show_rows(ui, row_height, rows, |ui, range| {
+                for i in range {
+                    ui.horizontal(|ui| {
+                        if let Some(pass) = plan.passes.get(i) {
+                            let mut on = true;
+                            if ui
+                                .checkbox(&mut on, "")
+                                .on_hover_text(format!("disable `{}` (mutes the node)", pass.node))
+                                .changed()
+                            {
+                                toggles.push((pass.node.clone(), true));
+                            }
+                            let t = stats
+                                .passes
+                                .get(i)
+                                .and_then(|t| t.gpu_ms.or(t.cpu_ms))
+                                .filter(|_| !stable);
+                            let ms = t
+                                .map(|t| format!("{t:7.2}"))
+                                .unwrap_or_else(|| "      –".to_string());
+                            ui.monospace(ms);
+                            ui.label(pass.label());
+                        } else if let Some(node) = muted.get(i - plan.passes.len()) {
+                            let mut on = false;
+                            if ui
+                                .checkbox(&mut on, "")
+                                .on_hover_text("enable (unmute)")
+                                .changed()
+                            {
+                                toggles.push((node.to_string(), false));
+                            }
+                            ui.monospace("      –");
+                            ui.label(egui::RichText::new(format!("{node} (muted)")).weak());
+                        }
+                    });
+                }
+            });
+        toggles
+            .into_iter()
+            .map(|(node, mute)| Action::Canvas(CanvasAction::Mute(node, mute)))
+            .collect()
+    }
+
+    /// The node canvas, with thumbnails, badges and the viewed socket drawn on its nodes.
+    fn canvas_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let (w, h) = self.preview.thumbnail_size();
+        let decor = NodeDecor {
+            thumbnails: self
+                .preview
+                .thumbs
+                .iter()
+                .map(|(k, d)| (k.clone(), d.id))
+                .collect(),
+            errors: self.preview.node_errors.clone(),
+            viewed: self.shown(),
+            thumbnail_size: egui::vec2(w as f32, h as f32),
+        };
+        self.canvas
+            .show(
+                ui,
+                self.doc.graph(),
+                &self.session.project.registry,
+                self.doc.revision(),
+                &decor,
+            )
+            .into_iter()
+            .map(Action::Canvas)
+            .collect()
+    }
+
+    fn palette_window(&mut self, ctx: &egui::Context) -> Vec<Action> {
+        if !self.panels.palette_open {
+            return Vec::new();
+        }
+        let mut open = true;
+        let mut picked = None;
+        let registry = &self.session.project.registry;
+        let search = &mut self.panels.palette_search;
+        egui::Window::new("Add node")
+            .open(&mut open)
+            .collapsible(false)
+            .resizable(false)
+            .show(ctx, |ui| {
+                picked = palette::show(ui, registry, search, None);
+            });
+        let mut actions = Vec::new();
+        if let Some(kind) = picked {
+            actions.push(Action::AddFromPalette(kind));
+            search.clear();
+            open = false;
+        }
+        self.panels.palette_open = open;
+        actions
+    }
+
+    fn recovery_window(&self, ctx: &egui::Context) -> Vec<Action> {
+        let Some(offer) = &self.files.recovery_offer else {
+            return Vec::new();
+        };
+        let path = offer.path.display().to_string();
+        let mut accept = false;
+        let mut discard = false;
+        egui::Window::new("Recover unsaved edits?")
+            .collapsible(false)
+            .show(ctx, |ui| {
+                ui.label(format!(
+                    "Atelier did not close cleanly last time: {path} holds edits of this graph that were never saved."
+                ));
+                ui.horizontal(|ui| {
+                    accept = ui.button("Recover").clicked();
+                    discard = ui.button("Discard").clicked();
+                });
+            });
+        if accept {
+            vec![Action::AcceptRecovery]
+        } else if discard {
+            vec![Action::DiscardRecovery]
+        } else {
+            Vec::new()
+        }
+    }
+}

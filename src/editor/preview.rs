@@ -1,0 +1,453 @@
+//! What the viewport and the thumbnails show: compile what is viewed, run it on the shared
+//! device, draw the targets into display textures, and badge the nodes that cannot run. On
+//! failure the last good pictures stay.
+
+use super::camera::Orbit;
+use super::state::{EditorApp, LogLevel};
+use super::viewer::{self, Display, ViewSettings, ViewerGpu};
+use crate::compile::{self, CompileErrors, Plan, Request, Tier};
+use crate::gpu::{FrameStats, Timing};
+use crate::graph::SocketRef;
+use crate::registry::{Builtin, TargetFormat};
+use crate::render::{RenderRequest, Rendered};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+pub const THUMBNAIL_WIDTH: u32 = 128;
+
+/// How many times the thumbnails' plan drops the nodes that fail before it gives up on them.
+const THUMBNAIL_RETRIES: usize = 3;
+
+/// The rendering side of the editor: settings, the last plan and its pictures, and badges.
+pub(super) struct Preview {
+    egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
+    viewer_gpu: ViewerGpu,
+    pub(super) view: ViewSettings,
+    /// The socket in the viewport; `None`: what the graph's output shows.
+    pub(super) viewed: Option<SocketRef>,
+    pub(super) main_display: Option<Display>,
+    pub(super) thumbs: BTreeMap<String, Display>,
+    pub(super) thumbnails: bool,
+    pub(super) size: (u32, u32),
+    pub(super) tier: Tier,
+    pub(super) needs_render: bool,
+    pub(super) plan: Option<Plan>,
+    pub(super) stats: Option<FrameStats>,
+    /// Node → message, drawn as badges.
+    pub(super) node_errors: BTreeMap<String, String>,
+    /// Kind → why its new version failed to load (the last good one keeps running).
+    pub(super) kind_errors: BTreeMap<String, String>,
+    pub(super) orbit: Option<Orbit>,
+    /// The texel under the cursor: (x, y, value).
+    pub(super) probe: Option<(u32, u32, [f32; 4])>,
+}
+
+impl Preview {
+    pub(super) fn new(
+        egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
+        device: &wgpu::Device,
+        size: (u32, u32),
+        tier: Tier,
+    ) -> Preview {
+        Preview {
+            egui_renderer,
+            viewer_gpu: ViewerGpu::new(device),
+            view: ViewSettings::default(),
+            viewed: None,
+            main_display: None,
+            thumbs: BTreeMap::new(),
+            thumbnails: true,
+            size,
+            tier,
+            needs_render: true,
+            plan: None,
+            stats: None,
+            node_errors: BTreeMap::new(),
+            kind_errors: BTreeMap::new(),
+            orbit: None,
+            probe: None,
+        }
+    }
+
+    /// The size of a node thumbnail, the viewport's aspect at [`THUMBNAIL_WIDTH`].
+    pub(super) fn thumbnail_size(&self) -> (u32, u32) {
+        let (w, h) = self.size;
+        (THUMBNAIL_WIDTH, THUMBNAIL_WIDTH * h / w.max(1))
+    }
+}
+
+impl EditorApp {
+    /// The socket the graph's first `output` node shows.
+    pub fn graph_output(&self) -> Option<SocketRef> {
+        let g = self.doc.graph();
+        let registry = &self.session.project.registry;
+        g.nodes
+            .iter()
+            .filter(|(_, n)| {
+                registry
+                    .get(&n.kind)
+                    .is_some_and(|k| k.desc.builtin == Some(Builtin::Output))
+            })
+            .find_map(|(id, _)| g.links.iter().find(|l| &l.to().node == id))
+            .map(|l| l.from().clone())
+    }
+
+    /// What the viewport shows: the viewed socket, else the graph's output.
+    pub(super) fn shown(&self) -> Option<SocketRef> {
+        self.preview.viewed.clone().or_else(|| self.graph_output())
+    }
+
+    pub fn request(&self) -> RenderRequest {
+        RenderRequest {
+            width: self.preview.size.0,
+            height: self.preview.size.1,
+            tier: self.preview.tier,
+            target: None,
+            scene: self.session.scene.clone(),
+            exposed: Default::default(),
+            timing: Timing::Gpu,
+            camera: self.orbit_camera(),
+            time: self.panels.timeline.time,
+        }
+    }
+
+    /// The scene file the viewport renders, if the graph names one.
+    pub fn scene_path(&self) -> Option<PathBuf> {
+        self.session
+            .scene
+            .clone()
+            .or_else(|| self.doc.loaded().scene_path())
+    }
+
+    /// Hands the document's art direction to the renderer (it keeps a copy only when the art
+    /// changed).
+    pub(super) fn push_art(&mut self) {
+        if let (Some(scene), Some(_)) = (self.scene_path(), self.doc.art_path()) {
+            self.renderer.set_scene_art(&scene, Some(&self.doc.art));
+        }
+    }
+
+    /// The camera the viewport renders with: the orbit camera, or the scene's (animated) one.
+    pub(super) fn view_camera(&self) -> Option<crate::scene::Camera> {
+        self.orbit_camera().or_else(|| {
+            self.scene_path()
+                .and_then(|p| self.renderer.last_camera(&p))
+        })
+    }
+
+    /// The orbit camera, unless the timeline looks through the scene's own.
+    fn orbit_camera(&self) -> Option<crate::scene::Camera> {
+        match self.panels.timeline.scene_camera {
+            true => None,
+            false => self.preview.orbit.map(|o| o.camera()),
+        }
+    }
+
+    /// The surface under a pixel of the rendered image, on the scene as the file gives it at
+    /// the timeline's pose: (scene path, camera, mesh worlds, mesh index, world point).
+    #[allow(clippy::type_complexity)]
+    pub(super) fn surface_at(
+        &self,
+        px: f32,
+        py: f32,
+    ) -> Option<(
+        PathBuf,
+        crate::scene::Camera,
+        Vec<glam::Mat4>,
+        usize,
+        glam::Vec3,
+    )> {
+        let scene = self.scene_path()?;
+        let camera = self.view_camera()?;
+        let base = self.renderer.scene_base(&scene)?;
+        let worlds = base
+            .rig
+            .mesh_worlds(&base.meshes, self.panels.timeline.time);
+        let (origin, dir) = super::art::pixel_ray(&camera, self.preview.size, px, py);
+        let (mesh, point) = super::art::pick(base, &worlds, origin, dir)?;
+        Some((scene, camera, worlds, mesh, point))
+    }
+
+    /// The object (mesh index) under a pixel of the rendered image.
+    pub fn pick_at(&self, px: f32, py: f32) -> Option<usize> {
+        self.surface_at(px, py).map(|(_, _, _, mesh, _)| mesh)
+    }
+
+    /// The length of the scene's animation in seconds (0: not animated, or not loaded yet).
+    pub fn scene_duration(&self) -> f32 {
+        self.scene_path()
+            .and_then(|p| self.renderer.scene_duration(&p))
+            .unwrap_or(0.0)
+    }
+
+    fn compile(&self, outputs: Vec<SocketRef>) -> Result<Plan, CompileErrors> {
+        let request = Request {
+            outputs,
+            tier: self.preview.tier,
+            width: self.preview.size.0,
+            height: self.preview.size.1,
+            exposed: Default::default(),
+        };
+        compile::compile(self.doc.graph(), &self.session.project.registry, &request)
+    }
+
+    /// Badges the nodes compile errors name. (A kind that failed to load says why in its
+    /// error, from the registry: nothing is matched by name here.)
+    fn badge_errors(&mut self, errors: &CompileErrors) {
+        for e in &errors.0 {
+            let Some(node) = e.node() else {
+                continue;
+            };
+            let message = e.to_string();
+            self.preview
+                .node_errors
+                .entry(node.to_string())
+                .and_modify(|m| {
+                    m.push('\n');
+                    m.push_str(&message)
+                })
+                .or_insert(message);
+        }
+    }
+
+    /// Nodes of kinds whose new version failed to load: the badge says why.
+    fn badge_failed_kinds(&mut self) {
+        for (kind, why) in &self.preview.kind_errors {
+            for (id, n) in &self.doc.graph().nodes {
+                if &n.kind == kind {
+                    self.preview.node_errors.insert(id.clone(), why.clone());
+                }
+            }
+        }
+    }
+
+    /// Compiles and runs what the viewport and the thumbnails show, then draws them into their
+    /// display textures. On failure the last good pictures stay and the nodes get badges.
+    pub fn render(&mut self) {
+        self.preview.needs_render = false;
+        self.push_art();
+        self.preview.node_errors.clear();
+        self.badge_failed_kinds();
+        let Some(main) = self.shown() else {
+            self.log(
+                LogLevel::Warning,
+                "nothing to show: the graph has no connected `output` node; click a socket to view it"
+                    .to_string(),
+            );
+            return;
+        };
+        let plan = match self.compile(vec![main.clone()]) {
+            Ok(p) => p,
+            Err(errors) => {
+                self.badge_errors(&errors);
+                self.log(
+                    LogLevel::Error,
+                    format!("{}: {errors}", self.doc.path().display()),
+                );
+                return;
+            }
+        };
+        let mut plan = if self.preview.thumbnails {
+            self.thumbnail_plan(&main).unwrap_or(plan)
+        } else {
+            plan
+        };
+        let request = self.request();
+        let stats = match self.renderer.execute_resolving(
+            &self.session.project,
+            self.doc.loaded(),
+            &request,
+            &mut plan,
+        ) {
+            Ok(s) => s,
+            Err(e) => {
+                self.log(LogLevel::Error, e.to_string());
+                self.preview
+                    .node_errors
+                    .entry(main.node.clone())
+                    .or_insert_with(|| e.to_string());
+                return;
+            }
+        };
+        // The orbit starts at the scene's own camera, read from the scene this render loaded.
+        if self.preview.orbit.is_none()
+            && let Some((camera, bounds)) = self
+                .scene_path()
+                .and_then(|p| self.renderer.scene_camera(&p))
+        {
+            self.preview.orbit = Some(Orbit::from_camera(&camera, bounds));
+        }
+        for w in std::mem::take(&mut self.renderer.warnings) {
+            self.log(LogLevel::Warning, w);
+        }
+        self.draw_displays(&plan, &main);
+        self.preview.plan = Some(plan);
+        self.preview.stats = Some(stats);
+        self.preview.probe = None;
+    }
+
+    /// A plan of `main` and every node's first output, dropping nodes that cannot run (their
+    /// badges say why) so one broken branch does not blank the others.
+    fn thumbnail_plan(&mut self, main: &SocketRef) -> Option<Plan> {
+        let mut outputs = vec![main.clone()];
+        for (id, n) in &self.doc.graph().nodes {
+            let first = self
+                .session
+                .project
+                .registry
+                .get(&n.kind)
+                .and_then(|k| k.desc.outputs.first().map(|s| s.name.clone()));
+            if let Some(socket) = first {
+                let r = SocketRef::new(id.clone(), socket);
+                if r != *main {
+                    outputs.push(r);
+                }
+            }
+        }
+        for _ in 0..THUMBNAIL_RETRIES {
+            match self.compile(outputs.clone()) {
+                Ok(p) => return Some(p),
+                Err(errors) => {
+                    self.badge_errors(&errors);
+                    let bad: Vec<String> = errors
+                        .0
+                        .iter()
+                        .filter_map(|e| e.node().map(str::to_string))
+                        .collect();
+                    let before = outputs.len();
+                    outputs.retain(|o| o == main || !bad.contains(&o.node));
+                    if outputs.len() == before {
+                        break;
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    fn draw_displays(&mut self, plan: &Plan, main: &SocketRef) {
+        let device = self.renderer.ctx.device.clone();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let preview = &mut self.preview;
+        let mut egui_renderer = preview.egui_renderer.write();
+        let (w, h) = preview.size;
+        let (tw, th) = preview.thumbnail_size();
+        let thumb = (tw, th.max(1));
+        for out in &plan.outputs {
+            let res = &plan.resources[out.resource];
+            let Some(texture) = self.renderer.executor.pool().get(res.slot) else {
+                continue;
+            };
+            let asked = SocketRef::parse(&out.socket).ok();
+            if asked.as_ref() == Some(main) {
+                preview.viewer_gpu.draw(
+                    &device,
+                    &mut egui_renderer,
+                    &mut encoder,
+                    &texture.view,
+                    res.format,
+                    &mut preview.main_display,
+                    (w, h),
+                    &preview.view,
+                );
+            }
+            if let Some(a) = asked {
+                let mut display = preview.thumbs.remove(&a.node);
+                preview.viewer_gpu.draw(
+                    &device,
+                    &mut egui_renderer,
+                    &mut encoder,
+                    &texture.view,
+                    res.format,
+                    &mut display,
+                    thumb,
+                    &ViewSettings::default(),
+                );
+                if let Some(d) = display {
+                    preview.thumbs.insert(a.node.clone(), d);
+                }
+            }
+        }
+        // Thumbnails of nodes that are gone.
+        let graph = self.doc.graph();
+        let stale: Vec<String> = preview
+            .thumbs
+            .keys()
+            .filter(|k| !graph.nodes.contains_key(*k))
+            .cloned()
+            .collect();
+        for k in stale {
+            if let Some(d) = preview.thumbs.remove(&k) {
+                egui_renderer.free_texture(&d.id);
+            }
+        }
+        drop(egui_renderer);
+        self.renderer.ctx.queue.submit([encoder.finish()]);
+    }
+
+    /// The viewed target's texture and format in the last plan.
+    fn viewed_texture(&self) -> Option<(wgpu::Texture, TargetFormat)> {
+        let plan = self.preview.plan.as_ref()?;
+        let main = self.shown()?;
+        let out = plan
+            .outputs
+            .iter()
+            .find(|o| SocketRef::parse(&o.socket).ok().as_ref() == Some(&main))?;
+        let res = &plan.resources[out.resource];
+        let t = self.renderer.executor.pool().get(res.slot)?;
+        Some((t.texture.clone(), res.format))
+    }
+
+    /// The value of the viewed target at a pixel of the viewport image.
+    pub fn probe_at(&mut self, x: u32, y: u32) {
+        if self
+            .preview
+            .probe
+            .is_some_and(|(px, py, _)| (px, py) == (x, y))
+        {
+            return;
+        }
+        let Some((texture, format)) = self.viewed_texture() else {
+            return;
+        };
+        // Targets of a tier's lower resolution: map the pixel.
+        let (tw, th) = (texture.width(), texture.height());
+        let (w, h) = self.preview.size;
+        let tx = (x * tw / w.max(1)).min(tw.saturating_sub(1));
+        let ty = (y * th / h.max(1)).min(th.saturating_sub(1));
+        match viewer::read_texel(&self.renderer.ctx, &texture, format, tx, ty) {
+            Ok(v) => self.preview.probe = Some((x, y, v)),
+            Err(e) => self.log(LogLevel::Warning, e.to_string()),
+        }
+    }
+
+    /// Renders one target as the viewport would (same scene, art direction, camera and time)
+    /// and reads it back: for tests and scripts that check values, not display pixels.
+    pub fn render_target(&mut self, target: SocketRef) -> Result<crate::gpu::TargetImage, String> {
+        let request = RenderRequest {
+            target: Some(target),
+            ..self.request()
+        };
+        Ok(self.render_aside(&request)?.image)
+    }
+
+    /// A render beside the viewport's (a thumbnail, a target for a script), of the document as
+    /// it is, art direction included.
+    pub(super) fn render_aside(&mut self, request: &RenderRequest) -> Result<Rendered, String> {
+        self.push_art();
+        let rendered = self
+            .renderer
+            .render(&self.session.project, self.doc.loaded(), request)
+            .map_err(|e| e.to_string())?;
+        // The viewport's targets shared the pool with this render.
+        self.preview.needs_render = true;
+        Ok(rendered)
+    }
+
+    /// The viewport picture as RGBA8 (tests, screenshots).
+    pub fn viewport_image(&self) -> Option<image::RgbaImage> {
+        let d = self.preview.main_display.as_ref()?;
+        viewer::read_display(&self.renderer.ctx, d).ok()
+    }
+}

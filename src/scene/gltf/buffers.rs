@@ -1,0 +1,247 @@
+//! The file's binary data: buffers (GLB chunk, data URI or a file beside the scene) and the
+//! accessors into them, every offset, stride and count checked against the bytes there are.
+
+use super::{MAX_ELEMENTS, SceneError, err};
+use std::path::{Path, PathBuf};
+
+/// Resolves a URI relative to the scene's folder, refusing paths that leave it.
+pub(super) fn external(folder: &Path, uri: &str, file: &str) -> Result<PathBuf, SceneError> {
+    if uri.contains("://") {
+        return Err(err(
+            file,
+            format!("`{uri}`: only data URIs and relative files are supported"),
+        ));
+    }
+    let decoded = uri.replace("%20", " ");
+    crate::files::contained_path(folder, &decoded)
+        .map_err(|e| err(file, format!("file reference {e}")))
+}
+
+/// The payload of a base64 data URI; `None` when the URI is not one.
+pub(super) fn data_uri(uri: &str) -> Option<Result<Vec<u8>, String>> {
+    use base64::Engine;
+    let rest = uri.strip_prefix("data:")?;
+    let (_, payload) = rest.split_once(";base64,")?;
+    Some(
+        base64::engine::general_purpose::STANDARD
+            .decode(payload)
+            .map_err(|e| e.to_string()),
+    )
+}
+
+/// Every buffer of the file, in index order, each holding at least its declared length.
+pub(super) struct Buffers {
+    pub data: Vec<Vec<u8>>,
+}
+
+impl Buffers {
+    /// Reads every buffer the document declares.
+    pub fn load(gltf: &gltf::Gltf, folder: &Path, file: &str) -> Result<Buffers, SceneError> {
+        let mut buffers = Buffers { data: Vec::new() };
+        for b in gltf.document.buffers() {
+            let data = match b.source() {
+                gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+                    err(
+                        file,
+                        format!("buffer {} refers to a GLB chunk that is missing", b.index()),
+                    )
+                })?,
+                gltf::buffer::Source::Uri(uri) => match data_uri(uri) {
+                    Some(r) => r.map_err(|e| {
+                        err(file, format!("buffer {}: bad base64 data: {e}", b.index()))
+                    })?,
+                    None => external_buffer(&b, folder, uri, file)?,
+                },
+            };
+            if data.len() < b.length() {
+                return Err(err(
+                    file,
+                    format!(
+                        "buffer {} declares {} bytes but holds {}",
+                        b.index(),
+                        b.length(),
+                        data.len()
+                    ),
+                ));
+            }
+            buffers.data.push(data);
+        }
+        Ok(buffers)
+    }
+
+    /// The bytes of an accessor, checked against its view and buffer: (bytes, stride, count).
+    fn accessor<'a>(
+        &'a self,
+        a: &gltf::Accessor,
+        file: &str,
+    ) -> Result<(&'a [u8], usize, usize), SceneError> {
+        let what = format!("accessor {}", a.index());
+        if a.sparse().is_some() {
+            return Err(err(
+                file,
+                format!("{what}: sparse accessors are not supported"),
+            ));
+        }
+        let view = a
+            .view()
+            .ok_or_else(|| err(file, format!("{what} has no buffer view")))?;
+        let buffer = self.data.get(view.buffer().index()).ok_or_else(|| {
+            err(
+                file,
+                format!("{what}: buffer {} is missing", view.buffer().index()),
+            )
+        })?;
+        let count = a.count();
+        if count > MAX_ELEMENTS {
+            return Err(err(
+                file,
+                format!("{what}: count {count} is absurd (limit {MAX_ELEMENTS})"),
+            ));
+        }
+        let elem = a.size();
+        let stride = view.stride().unwrap_or(elem);
+        if stride < elem {
+            return Err(err(
+                file,
+                format!("{what}: stride {stride} is smaller than its element ({elem} bytes)"),
+            ));
+        }
+        let needed = if count == 0 {
+            0
+        } else {
+            stride * (count - 1) + elem
+        };
+        let view_end = view.offset().checked_add(view.length());
+        if view_end.is_none_or(|end| end > buffer.len()) {
+            return Err(err(
+                file,
+                format!(
+                    "buffer view {} (offset {}, length {}) runs past the end of buffer {} ({} bytes)",
+                    view.index(),
+                    view.offset(),
+                    view.length(),
+                    view.buffer().index(),
+                    buffer.len()
+                ),
+            ));
+        }
+        if a.offset()
+            .checked_add(needed)
+            .is_none_or(|end| end > view.length())
+        {
+            return Err(err(
+                file,
+                format!(
+                    "{what} ({count} elements of {elem} bytes at offset {}) runs past buffer view {} ({} bytes)",
+                    a.offset(),
+                    view.index(),
+                    view.length()
+                ),
+            ));
+        }
+        let start = view.offset() + a.offset();
+        Ok((&buffer[start..start + needed], stride, count))
+    }
+
+    /// A float accessor of one of the dimensions `dims`, each element widened to 4 values
+    /// (the missing ones 0).
+    pub fn floats(
+        &self,
+        a: &gltf::Accessor,
+        file: &str,
+        dims: &[gltf::accessor::Dimensions],
+    ) -> Result<Vec<[f32; 4]>, SceneError> {
+        if a.data_type() != gltf::accessor::DataType::F32 {
+            return Err(err(
+                file,
+                format!(
+                    "accessor {} must hold 32-bit floats (found {:?})",
+                    a.index(),
+                    a.data_type()
+                ),
+            ));
+        }
+        if !dims.contains(&a.dimensions()) {
+            return Err(err(
+                file,
+                format!(
+                    "accessor {} has type {:?}; expected one of {dims:?}",
+                    a.index(),
+                    a.dimensions()
+                ),
+            ));
+        }
+        let n = a.dimensions().multiplicity();
+        let (bytes, stride, count) = self.accessor(a, file)?;
+        let mut out = Vec::with_capacity(count);
+        for i in 0..count {
+            let mut v = [0.0f32; 4];
+            for (k, slot) in v.iter_mut().enumerate().take(n) {
+                let at = i * stride + k * 4;
+                *slot =
+                    f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
+            }
+            out.push(v);
+        }
+        Ok(out)
+    }
+
+    /// A SCALAR accessor of unsigned 8-, 16- or 32-bit triangle indices.
+    pub fn indices(&self, a: &gltf::Accessor, file: &str) -> Result<Vec<u32>, SceneError> {
+        use gltf::accessor::DataType;
+        if a.dimensions() != gltf::accessor::Dimensions::Scalar {
+            return Err(err(
+                file,
+                format!("index accessor {} must be SCALAR", a.index()),
+            ));
+        }
+        let (bytes, stride, count) = self.accessor(a, file)?;
+        let mut out = Vec::with_capacity(count);
+        for i in 0..count {
+            let at = i * stride;
+            out.push(match a.data_type() {
+                DataType::U8 => u32::from(bytes[at]),
+                DataType::U16 => u32::from(u16::from_le_bytes([bytes[at], bytes[at + 1]])),
+                DataType::U32 => {
+                    u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+                }
+                other => {
+                    return Err(err(
+                        file,
+                        format!("index accessor {} has component type {other:?}", a.index()),
+                    ));
+                }
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// A buffer in a file beside the scene, read up to its declared length.
+fn external_buffer(
+    b: &gltf::Buffer,
+    folder: &Path,
+    uri: &str,
+    file: &str,
+) -> Result<Vec<u8>, SceneError> {
+    let path = external(folder, uri, file)?;
+    let declared = b.length() as u64;
+    if declared > crate::files::MAX_BINARY_BYTES {
+        return Err(err(
+            file,
+            format!(
+                "buffer {} declares {declared} bytes; the limit is {}",
+                b.index(),
+                crate::files::MAX_BINARY_BYTES
+            ),
+        ));
+    }
+    // Only the declared bytes are read: a larger file (or one that keeps growing) is never
+    // read past what the accessors can use.
+    crate::files::read_prefix(&path, declared).map_err(|e| {
+        err(
+            file,
+            format!("buffer {}: cannot read {}: {e}", b.index(), path.display()),
+        )
+    })
+}

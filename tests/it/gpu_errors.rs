@@ -1,0 +1,118 @@
+//! GPU failures are values: uncaptured wgpu errors never panic, and a lost device is reported
+//! and replaced.
+
+use crate::common;
+
+use atelier::render::{RenderRequest, Renderer};
+
+#[test]
+fn uncaptured_errors_are_collected_not_panics() {
+    let renderer = Renderer::new_headless().unwrap();
+    // An invalid texture outside any error scope: wgpu's default handler would panic.
+    let _ = renderer
+        .ctx
+        .device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some("invalid"),
+            size: wgpu::Extent3d {
+                width: 0,
+                height: 0,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+    let errors = renderer.ctx.take_uncaptured();
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("invalid") || errors[0].to_lowercase().contains("dimension"),
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn a_lost_device_is_reported_and_recreated() {
+    let project = common::project();
+    let graph = project.load_graph("graphs/soft_glow.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let request = RenderRequest {
+        width: 64,
+        height: 36,
+        ..Default::default()
+    };
+    let before = renderer.render(&project, &graph, &request).unwrap().image;
+    // Destroying the device is the loss every adapter allows (drivers also lose devices on
+    // resets and GPU removal).
+    renderer.ctx.device.destroy();
+    let _ = renderer.ctx.wait();
+    assert!(
+        renderer.ctx.lost().is_some(),
+        "the device-lost callback ran"
+    );
+    let after = renderer.render(&project, &graph, &request).unwrap().image;
+    assert_eq!(renderer.recoveries.len(), 1, "{:?}", renderer.recoveries);
+    assert!(
+        renderer.recoveries[0].starts_with("the GPU device was lost"),
+        "{:?}",
+        renderer.recoveries
+    );
+    assert_eq!(before, after, "the new device renders the same image");
+}
+
+#[test]
+fn adapter_choice_wants_vulkan_and_an_exact_name_match() {
+    use atelier::gpu::{GpuError, choose_adapter};
+    use wgpu::{AdapterInfo, Backend, DeviceType, PowerPreference};
+    let adapter = |name: &str, device_type, backend| AdapterInfo {
+        name: name.to_string(),
+        ..AdapterInfo::new(device_type, backend)
+    };
+    let gl = adapter(
+        "llvmpipe (LLVM 15.0.6, 256 bits)",
+        DeviceType::Cpu,
+        Backend::Gl,
+    );
+    let lavapipe = adapter(
+        "llvmpipe (LLVM 15.0.6, 256 bits)",
+        DeviceType::Cpu,
+        Backend::Vulkan,
+    );
+    let gpu = adapter("NVIDIA H100", DeviceType::DiscreteGpu, Backend::Vulkan);
+    let all = [gl.clone(), lavapipe.clone(), gpu.clone()];
+    let high = PowerPreference::HighPerformance;
+    // Unnamed: the GPU before the CPU driver, never GL.
+    assert_eq!(choose_adapter(&all, None, high).unwrap(), 2);
+    // Named: the Vulkan adapter among those whose name matches, ignoring case.
+    assert_eq!(choose_adapter(&all, Some("LLVMpipe"), high).unwrap(), 1);
+    assert_eq!(choose_adapter(&all, Some("h100"), high).unwrap(), 2);
+    // GL only, or nothing: what to install.
+    for adapters in [&[gl.clone()][..], &[]] {
+        let e = choose_adapter(adapters, None, high).unwrap_err();
+        assert!(matches!(e, GpuError::NoVulkan { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("no Vulkan adapter: install mesa-vulkan-drivers"),
+            "{e}"
+        );
+    }
+    // Metal (macOS) and DX12 (Windows) are native backends too; GL only when asked for.
+    let metal = adapter("Apple M2", DeviceType::IntegratedGpu, Backend::Metal);
+    let dx12 = adapter("NVIDIA H100", DeviceType::DiscreteGpu, Backend::Dx12);
+    assert_eq!(choose_adapter(&[gl.clone(), metal], None, high).unwrap(), 1);
+    assert_eq!(choose_adapter(&[gl.clone(), dx12], None, high).unwrap(), 1);
+    let with_gl = |b: Backend| b == Backend::Gl || b == Backend::Vulkan;
+    assert_eq!(
+        atelier::gpu::choose_adapter_of(std::slice::from_ref(&gl), None, high, with_gl).unwrap(),
+        0
+    );
+    // A name that matches nothing is an error naming what there is.
+    let e = choose_adapter(&all, Some("radeon"), high).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "WGPU_ADAPTER_NAME=`radeon` matches no adapter (it is matched against a part of the name, ignoring case); available: llvmpipe (LLVM 15.0.6, 256 bits) (Gl, Cpu), llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu), NVIDIA H100 (Vulkan, DiscreteGpu)"
+    );
+}

@@ -1,0 +1,204 @@
+//! The editor's edits and undo history, without a window: links are checked before they are
+//! made, refused edits leave the graph as it was, undo and redo restore exact graphs.
+
+use atelier::editor::document::Document;
+use atelier::graph::SocketRef;
+use atelier::graph::edit::{self, EditError};
+use atelier::project::Project;
+
+fn project() -> Project {
+    Project::open(env!("CARGO_MANIFEST_DIR")).expect("project opens")
+}
+
+#[test]
+fn links_are_refused_with_the_reason() {
+    let p = project();
+    let g = p.load_graph("graphs/watercolor.ron").expect("loads").graph;
+    let r = &p.registry;
+    let err = edit::check_link(
+        &g,
+        r,
+        &SocketRef::new("scene", "depth"),
+        &SocketRef::new("darken", "color"),
+    )
+    .expect_err("depth into colour")
+    .to_string();
+    assert!(
+        err.contains("Depth") && err.contains("Color") && err.contains("scene.depth"),
+        "{err}"
+    );
+    let err = edit::check_link(
+        &g,
+        r,
+        &SocketRef::new("aa", "color"),
+        &SocketRef::new("prep", "color"),
+    )
+    .expect_err("a cycle")
+    .to_string();
+    assert!(err.contains("cycle"), "{err}");
+    let err = edit::check_link(
+        &g,
+        r,
+        &SocketRef::new("darken", "color"),
+        &SocketRef::new("darken", "color"),
+    )
+    .expect_err("itself")
+    .to_string();
+    assert!(err.contains("itself"), "{err}");
+    let err = edit::check_link(
+        &g,
+        r,
+        &SocketRef::new("scene", "colour"),
+        &SocketRef::new("darken", "color"),
+    )
+    .expect_err("no such socket")
+    .to_string();
+    assert!(err.contains("no output socket `colour`"), "{err}");
+}
+
+#[test]
+fn connect_replaces_the_link_into_an_input() {
+    let p = project();
+    let mut g = p.load_graph("graphs/watercolor.ron").expect("loads").graph;
+    let to = SocketRef::new("aa", "color");
+    edit::connect(
+        &mut g,
+        &p.registry,
+        SocketRef::new("scene", "color"),
+        to.clone(),
+    )
+    .expect("linked");
+    let into: Vec<_> = g.link_into(&to).collect();
+    assert_eq!(into.len(), 1);
+    assert_eq!(into[0].from(), &SocketRef::new("scene", "color"));
+}
+
+#[test]
+fn undo_redo_and_gestures() {
+    let p = project();
+    let loaded = p.load_graph("graphs/watercolor.ron").expect("loads");
+    let original = loaded.graph.clone();
+    let mut doc = Document::new(loaded);
+    // A drag: many edits, one step.
+    for v in [0.1, 0.2, 0.3] {
+        doc.try_edit(Some("param:darken.intensity"), |g| {
+            edit::set_param(
+                g,
+                &p.registry,
+                "darken",
+                "intensity",
+                atelier::graph::ParamValue::Number(v),
+            )
+        })
+        .expect("set");
+    }
+    doc.end_gesture();
+    let dragged = doc.graph().clone();
+    // A refused edit changes nothing and leaves no step.
+    let refused = doc.try_edit(None, |g| {
+        edit::connect(
+            g,
+            &p.registry,
+            SocketRef::new("scene", "depth"),
+            SocketRef::new("darken", "color"),
+        )
+    });
+    assert!(refused.is_err());
+    assert_eq!(doc.graph(), &dragged);
+    assert!(doc.is_dirty());
+    assert!(doc.undo());
+    assert_eq!(doc.graph(), &original, "one undo undoes the whole drag");
+    assert!(!doc.undo(), "nothing else to undo");
+    assert!(doc.redo());
+    assert_eq!(doc.graph(), &dragged);
+    // Setting the default again removes the value from the file.
+    doc.try_edit(None, |g| {
+        edit::set_param(
+            g,
+            &p.registry,
+            "darken",
+            "intensity",
+            atelier::graph::ParamValue::Number(1.0),
+        )
+    })
+    .expect("set");
+    assert!(!doc.graph().nodes["darken"].params.contains_key("intensity"));
+}
+
+#[test]
+fn paste_renames_and_arrange_puts_sources_left() {
+    let p = project();
+    let mut g = p.load_graph("graphs/watercolor.ron").expect("loads").graph;
+    let text = edit::copy(&g, &["scene".to_string(), "prep".to_string()]);
+    let new = edit::paste(&mut g, &text, (40.0, 40.0)).expect("pasted");
+    assert_eq!(new.len(), 2);
+    assert!(
+        new.iter().all(|id| id == "scene_2" || id == "prep_2"),
+        "{new:?}"
+    );
+    assert!(edit::paste(&mut g, "not nodes", (0.0, 0.0)).is_err());
+    edit::arrange(&mut g);
+    let x = |id: &str| g.nodes[id].pos.0;
+    assert!(x("scene") < x("prep") && x("prep") < x("aa") && x("aa") < x("out"));
+    edit::remove_nodes(&mut g, &["darken".to_string()]);
+    assert!(
+        !g.links
+            .iter()
+            .any(|l| l.from().node == "darken" || l.to().node == "darken")
+    );
+    assert!(!g.exposed.values().any(|e| e.node == "darken"));
+}
+
+#[test]
+fn refused_edits_say_what_and_where_as_values() {
+    use atelier::registry::{ParamError, SocketType};
+    let p = project();
+    let mut g = p.load_graph("graphs/watercolor.ron").expect("loads").graph;
+    let r = &p.registry;
+    let (from, to) = (
+        SocketRef::new("scene", "depth"),
+        SocketRef::new("darken", "color"),
+    );
+    assert_eq!(
+        edit::check_link(&g, r, &from, &to),
+        Err(EditError::TypeMismatch {
+            from: from.clone(),
+            to: to.clone(),
+            from_type: SocketType::Depth,
+            to_type: SocketType::Color,
+        })
+    );
+    let missing = SocketRef::new("nowhere", "color");
+    assert_eq!(
+        edit::check_link(&g, r, &missing, &to),
+        Err(EditError::UnknownNode {
+            node: "nowhere".to_string()
+        })
+    );
+    let e = edit::add_node(&mut g, r, "no_such_kind", (0.0, 0.0)).expect_err("unknown kind");
+    assert_eq!(e.to_string(), "unknown node kind `no_such_kind`");
+    // `darken.intensity` is a Float: a bool does not fit it.
+    let e = edit::set_param(
+        &mut g,
+        r,
+        "darken",
+        "intensity",
+        atelier::graph::ParamValue::Bool(true),
+    )
+    .expect_err("a bool for a float");
+    match &e {
+        EditError::BadParam {
+            node,
+            param,
+            source: ParamError::WrongType { .. },
+        } => assert_eq!((node.as_str(), param.as_str()), ("darken", "intensity")),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        e.to_string(),
+        "node `darken`: parameter `intensity`: value true does not fit a Float parameter"
+    );
+    let e = edit::paste(&mut g, "AtelierNodes(nodes: {}, links: [])", (0.0, 0.0))
+        .expect_err("nothing to paste");
+    assert_eq!(e, EditError::EmptyClipboard);
+}

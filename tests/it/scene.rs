@@ -1,0 +1,1263 @@
+//! The scene: the shipped asset is the generator's output, the importer refuses broken files
+//! with a message, and the scene pass fills depth, normals and the control maps.
+
+use crate::common;
+
+use atelier::graph::SocketRef;
+use atelier::render::{RenderRequest, Renderer};
+use atelier::scene::{generate, load_from_bytes};
+use serde_json::Value;
+use std::path::Path;
+
+fn generated() -> Value {
+    serde_json::from_str(&generate::still_life_gltf()).unwrap()
+}
+
+fn import_error(doc: &Value) -> String {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    match load_from_bytes(&bytes, Path::new("/nonexistent"), "broken.gltf") {
+        Ok(_) => panic!("a broken file loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn shipped_scene_is_the_generators_output() {
+    let shipped =
+        std::fs::read_to_string(common::root().join("assets/scenes/still_life.gltf")).unwrap();
+    assert!(
+        shipped == generate::still_life_gltf(),
+        "assets/scenes/still_life.gltf is stale: run `cargo run --example generate_assets`"
+    );
+    let shipped =
+        std::fs::read_to_string(common::root().join("assets/scenes/sphere_study.gltf")).unwrap();
+    assert!(
+        shipped == generate::sphere_study_asset(),
+        "assets/scenes/sphere_study.gltf is stale: run `cargo run --example generate_assets`"
+    );
+}
+
+#[test]
+fn generated_scene_imports_with_controls_and_camera() {
+    let bytes = generate::still_life_gltf();
+    let scene = load_from_bytes(bytes.as_bytes(), Path::new("."), "still_life.gltf").unwrap();
+    assert_eq!(scene.meshes.len(), 5);
+    let proxies: Vec<&str> = scene
+        .meshes
+        .iter()
+        .filter(|m| m.proxy.is_some())
+        .map(|m| m.name.as_str())
+        .collect();
+    assert_eq!(proxies, ["bleed_proxy"]);
+    assert!(scene.camera_from_file);
+    let sphere = scene.meshes.iter().find(|m| m.name == "sphere").unwrap();
+    assert!(
+        sphere.vertices.iter().any(|v| v.control[2][0] > 0.5),
+        "edge control painted"
+    );
+    let table = scene.meshes.iter().find(|m| m.name == "table").unwrap();
+    assert!(
+        table.vertices.iter().any(|v| v.control[0][1] > 0.5),
+        "granulation painted on the table"
+    );
+    // The vase paints pigment and edge maps only: its substrate and abstraction maps are zero.
+    let vase = scene.meshes.iter().find(|m| m.name == "vase").unwrap();
+    assert!(
+        vase.vertices
+            .iter()
+            .all(|v| v.control[1] == [0.0; 4] && v.control[3] == [0.0; 4]),
+        "absent controls are zero"
+    );
+}
+
+#[test]
+fn missing_normals_are_computed() {
+    let mut doc = generated();
+    doc["meshes"][1]["primitives"][0]["attributes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("NORMAL");
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let scene = load_from_bytes(&bytes, Path::new("."), "n.gltf").unwrap();
+    let sphere = scene.meshes.iter().find(|m| m.name == "sphere").unwrap();
+    for v in &sphere.vertices {
+        let n = glam::Vec3::from(v.normal);
+        assert!((n.length() - 1.0).abs() < 1e-3, "normal {n:?}");
+    }
+    // On a sphere at the origin the computed normal points along the position.
+    let v = &sphere.vertices[sphere.vertices.len() / 2];
+    let dot = glam::Vec3::from(v.normal).dot(glam::Vec3::from(v.position).normalize());
+    assert!(dot > 0.95, "dot {dot}");
+}
+
+#[test]
+fn broken_files_are_refused_with_a_message() {
+    assert!(
+        load_from_bytes(
+            b"{\"asset\": {\"version\": \"2.0\"",
+            Path::new("."),
+            "cut.gltf"
+        )
+        .unwrap_err()
+        .to_string()
+        .starts_with("cut.gltf: not a valid glTF 2.0 file")
+    );
+
+    let mut doc = generated();
+    let count = doc["accessors"][0]["count"].as_u64().unwrap();
+    doc["accessors"][0]["count"] = Value::from(count * 100);
+    let e = import_error(&doc);
+    assert!(e.contains("runs past buffer view"), "{e}");
+
+    let mut doc = generated();
+    doc["accessors"][0]["count"] = Value::from(1u64 << 40);
+    assert!(
+        import_error(&doc).contains("absurd"),
+        "{}",
+        import_error(&doc)
+    );
+
+    let mut doc = generated();
+    doc["buffers"][0]["uri"] = Value::from("missing.bin");
+    let e = import_error(&doc);
+    assert!(e.starts_with("broken.gltf: buffer 0: cannot read"), "{e}");
+
+    let mut doc = generated();
+    doc["buffers"][0]["uri"] = Value::from("../../../etc/passwd");
+    let e = import_error(&doc);
+    assert!(e.contains("escapes"), "{e}");
+
+    let mut doc = generated();
+    doc["buffers"][0]["byteLength"] = Value::from(10_000_000u64);
+    let e = import_error(&doc);
+    assert!(e.contains("declares 10000000 bytes"), "{e}");
+}
+
+#[test]
+fn out_of_range_indices_are_refused() {
+    // Rewrite the first index of the table to point past its vertices.
+    let mut doc = generated();
+    let acc = doc["meshes"][0]["primitives"][0]["indices"]
+        .as_u64()
+        .unwrap() as usize;
+    let view = doc["accessors"][acc]["bufferView"].as_u64().unwrap() as usize;
+    let offset = doc["bufferViews"][view]["byteOffset"].as_u64().unwrap() as usize;
+    use base64::Engine;
+    let uri = doc["buffers"][0]["uri"].as_str().unwrap().to_string();
+    let (head, payload) = uri.split_once(";base64,").unwrap();
+    let mut bin = base64::engine::general_purpose::STANDARD
+        .decode(payload)
+        .unwrap();
+    bin[offset..offset + 2].copy_from_slice(&60000u16.to_le_bytes());
+    doc["buffers"][0]["uri"] = Value::from(format!(
+        "{head};base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    ));
+    let e = import_error(&doc);
+    assert!(
+        e.contains("index 60000 is out of range (24 vertices)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn scene_pass_fills_depth_normals_and_control_maps() {
+    let project = common::project();
+    let graph = project.load_graph("graphs/framework.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let mut at = |target: &str| {
+        let request = RenderRequest {
+            width: 128,
+            height: 96,
+            target: Some(SocketRef::parse(target).unwrap()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &graph, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0, "{target}");
+        r.image
+    };
+    let mask = at("scene.specular");
+    let depth = at("scene.depth");
+    let normals = at("scene.normals");
+    let edge = at("scene.edge_ctrl");
+    let covered: Vec<(u32, u32)> = (0..96)
+        .flat_map(|y| (0..128).map(move |x| (x, y)))
+        .filter(|&(x, y)| mask.pixel(x, y)[3] > 0.5)
+        .collect();
+    assert!(covered.len() > 128 * 96 / 4, "objects cover the frame");
+    let far = depth.pixel(0, 0)[0];
+    for &(x, y) in &covered {
+        let d = depth.pixel(x, y)[0];
+        assert!(
+            d > 0.0 && d < far,
+            "depth {d} at ({x},{y}) must be in front of far {far}"
+        );
+        let n = normals.pixel(x, y);
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        assert!((len - 1.0).abs() < 0.01, "normal length {len}");
+    }
+    // Background: zero controls.
+    assert_eq!(edge.pixel(0, 0), [0.0, 0.0, 0.0, 0.0]);
+    // The sphere's edge intensity (painted as its height, -1 to 1) reaches high values and
+    // stays signed below its equator: control maps are signed targets.
+    let max = edge.data.chunks(4).map(|p| p[0]).fold(f32::MIN, f32::max);
+    let min = edge.data.chunks(4).map(|p| p[0]).fold(f32::MAX, f32::min);
+    assert!(max > 0.7, "max edge intensity {max}");
+    assert!(min < -0.3, "min edge intensity {min}");
+}
+
+/// The generated still life, imported.
+fn still_life() -> atelier::scene::Scene {
+    load_from_bytes(
+        generate::still_life_gltf().as_bytes(),
+        Path::new("."),
+        "still_life.gltf",
+    )
+    .unwrap()
+}
+
+#[test]
+fn scenes_compile_only_the_material_features_they_use() {
+    use atelier::scene::variant::SceneFeatures;
+    let still_life = still_life();
+    assert_eq!(
+        SceneFeatures::of(&still_life).key(),
+        "specular+ward+noise+proxy"
+    );
+    // A plain glTF (rough, no maps, no extras): nothing beyond Lambert and the painterly wraps.
+    let plain_text = generate::sphere_study_gltf(&serde_json::json!({}), [0.5, 0.5, 0.5, 1.0]);
+    let plain = load_from_bytes(plain_text.as_bytes(), Path::new("."), "plain.gltf").unwrap();
+    let features = SceneFeatures::of(&plain);
+    assert_eq!(features.key(), "plain");
+
+    let project = common::project();
+    let shader = project
+        .registry
+        .get("scene")
+        .and_then(|k| k.shader.clone())
+        .unwrap();
+    let names = |m: &naga::Module| -> Vec<String> {
+        m.functions
+            .iter()
+            .filter_map(|(_, f)| f.name.clone())
+            .chain(m.entry_points.iter().map(|e| e.name.clone()))
+            .collect()
+    };
+    let full = names(&shader.composed.module);
+    // The variant the registry composes for the plain scene.
+    let lean = shader.variants.as_ref().unwrap().module(features).unwrap();
+    let lean = names(&lean);
+    assert!(
+        full.iter().any(|n| n == "fs_proxy"),
+        "the full shader has fs_proxy"
+    );
+    assert!(
+        !lean.iter().any(|n| n == "fs_proxy"),
+        "the plain variant still has fs_proxy"
+    );
+    // The Ward and noise code is not called (naga_oil keeps only what is used).
+    for gone in ["ward", "simplex3"] {
+        assert!(
+            full.iter().any(|n| n.contains(gone)),
+            "the full shader uses {gone}: {full:?}"
+        );
+        assert!(
+            !lean.iter().any(|n| n.contains(gone)),
+            "the plain variant still has {gone}: {lean:?}"
+        );
+    }
+}
+
+#[test]
+fn shipped_animated_scene_is_the_generators_output() {
+    let shipped =
+        std::fs::read_to_string(common::root().join("assets/scenes/still_life_animated.gltf"))
+            .unwrap();
+    assert!(
+        shipped == generate::still_life_animated_gltf(),
+        "assets/scenes/still_life_animated.gltf is stale: run `cargo run --example generate_assets`"
+    );
+}
+
+fn animated() -> atelier::scene::Scene {
+    atelier::scene::load_from_bytes(
+        generate::still_life_animated_gltf().as_bytes(),
+        std::path::Path::new("."),
+        "still_life_animated.gltf",
+    )
+    .unwrap()
+}
+
+/// The world position of a mesh's origin at a time.
+fn origin_at(scene: &atelier::scene::Scene, mesh: &str, t: f32) -> glam::DVec3 {
+    let m = scene.meshes.iter().find(|m| m.name == mesh).unwrap();
+    let pose = scene.rig.pose(t);
+    pose[m.node.unwrap()]
+        .transform_point3(glam::Vec3::ZERO)
+        .as_dvec3()
+}
+
+#[test]
+fn animation_keys_interpolate_as_gltf_specifies() {
+    use std::f64::consts::PI;
+    let scene = animated();
+    assert!(scene.rig.is_animated());
+    assert_eq!(scene.rig.duration(), 2.0);
+    // LINEAR translation: the sphere's lift is |sin(πt)|·0.8 at the keys (every 0.25 s), lerped
+    // between them (f64 reference).
+    let rest = origin_at(&scene, "sphere", 0.0);
+    let lift = |t: f64| (t * PI).sin().abs() * 0.8;
+    for t in [0.0f64, 0.25, 0.6, 1.1, 1.9, 2.0, 5.0] {
+        let k = ((t / 0.25).floor() as usize).min(7);
+        let (t0, t1) = (k as f64 * 0.25, (k + 1) as f64 * 0.25);
+        let s = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        let expected = lift(t0) + (lift(t1) - lift(t0)) * s;
+        let y = origin_at(&scene, "sphere", t as f32).y - rest.y;
+        assert!(
+            (y - expected).abs() < 1e-5,
+            "t = {t}: lift {y}, expected {expected}"
+        );
+    }
+    // LINEAR rotation is slerped: the box turns at a constant rate, π/4 per second about +Y.
+    let box_mesh = scene.meshes.iter().find(|m| m.name == "box").unwrap();
+    let heading = |t: f32| {
+        let pose = scene.rig.pose(t);
+        let x = pose[box_mesh.node.unwrap()].transform_vector3(glam::Vec3::X);
+        f64::from(x.z).atan2(f64::from(x.x))
+    };
+    for t in [0.3f32, 0.5, 1.25, 1.75] {
+        let turned = heading(0.0) - heading(t);
+        let expected = f64::from(t) * PI / 4.0;
+        assert!(
+            (turned - expected).abs() < 1e-5,
+            "t = {t}: turned {turned}, expected {expected}"
+        );
+    }
+    // CUBICSPLINE with zero tangents: the camera dollies 2.5 units with the Hermite ease
+    // 3s² − 2s³.
+    let camera = scene.camera_node.expect("the camera comes from the file");
+    let eye = |t: f32| {
+        scene.rig.pose(t)[camera]
+            .transform_point3(glam::Vec3::ZERO)
+            .as_dvec3()
+    };
+    for t in [0.5f64, 1.0, 1.7] {
+        let s = t / 2.0;
+        let expected = 2.5 * (3.0 * s * s - 2.0 * s * s * s);
+        let moved = (eye(t as f32) - eye(0.0)).length();
+        assert!(
+            (moved - expected).abs() < 1e-4,
+            "t = {t}: dolly {moved}, expected {expected}"
+        );
+    }
+}
+
+#[test]
+fn broken_animations_are_refused_with_the_channel_named() {
+    let base: serde_json::Value =
+        serde_json::from_str(&generate::still_life_animated_gltf()).unwrap();
+    let load = |doc: &serde_json::Value| {
+        atelier::scene::load_from_bytes(
+            doc.to_string().as_bytes(),
+            std::path::Path::new("."),
+            "broken.gltf",
+        )
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
+    };
+    // Cubic-spline output read as LINEAR: 2 keys, 6 values.
+    let mut doc = base.clone();
+    doc["animations"][0]["samplers"][2]["interpolation"] = serde_json::json!("LINEAR");
+    let e = load(&doc);
+    assert!(
+        e.contains("broken.gltf")
+            && e.contains("channel 2")
+            && e.contains("2 key(s) need 2 value(s), the output accessor holds 6"),
+        "{e}"
+    );
+    // Rotation keys given to a translation channel.
+    let mut doc = base.clone();
+    doc["animations"][0]["samplers"][0]["output"] =
+        doc["animations"][0]["samplers"][1]["output"].clone();
+    let e = load(&doc);
+    assert!(e.contains("has type Vec4; expected one of [Vec3]"), "{e}");
+    // Morph weights given vectors, and a control morph target of the wrong length.
+    let mut doc = base.clone();
+    doc["animations"][0]["samplers"][3]["output"] =
+        doc["animations"][0]["samplers"][0]["output"].clone();
+    let e = load(&doc);
+    assert!(
+        e.contains("channel 3") && e.contains("expected one of [Scalar]"),
+        "{e}"
+    );
+    let mut doc = base.clone();
+    let vase = doc["meshes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|m| m["name"] == "vase")
+        .unwrap();
+    doc["meshes"][vase]["primitives"][0]["targets"][0]["_CTRL_PIGMENT"] =
+        doc["animations"][0]["samplers"][0]["output"].clone();
+    let e = load(&doc);
+    assert!(
+        e.contains("`vase` primitive 0: morph target 0: _CTRL_PIGMENT has 9 elements"),
+        "{e}"
+    );
+    // Key times taken from a value accessor: not a scalar.
+    let mut doc = base;
+    doc["animations"][0]["samplers"][0]["input"] =
+        doc["animations"][0]["samplers"][0]["output"].clone();
+    let e = load(&doc);
+    assert!(e.contains("expected one of [Scalar]"), "{e}");
+}
+
+#[test]
+fn keyframed_control_values_come_from_morph_targets_and_reach_the_control_map() {
+    // On the CPU: the vase's morph target adds 1 to pigment density, weighted 0 → 1 over 2 s.
+    let scene = animated();
+    let vase = scene.meshes.iter().find(|m| m.name == "vase").unwrap();
+    let morph = vase.morph.as_ref().expect("the vase's control morph");
+    assert_eq!(morph.targets.len(), 1);
+    assert_eq!(morph.default_weights, [0.0]);
+    let node = scene.rig.nodes[vase.node.unwrap()].gltf_index;
+    for (t, w) in [
+        (0.0f32, 0.0f32),
+        (0.5, 0.25),
+        (1.0, 0.5),
+        (2.0, 1.0),
+        (3.0, 1.0),
+    ] {
+        let weights = scene.rig.weights(t);
+        assert!(
+            (weights[&node][0] - w).abs() < 1e-6,
+            "t = {t}: {:?}",
+            weights[&node]
+        );
+        let morphed = morph.apply(&vase.vertices, &weights[&node]);
+        let d = morphed[7].control[0][2] - vase.vertices[7].control[0][2];
+        assert!(
+            (d - w).abs() < 1e-6,
+            "t = {t}: density offset {d}, expected {w}"
+        );
+        assert_eq!(
+            morphed[7].control[1], vase.vertices[7].control[1],
+            "another map moved"
+        );
+    }
+    // On the GPU, through the camera at rest: the vase's density rises by the weight and
+    // nothing else does by that much.
+    let project = common::project();
+    let loaded = atelier::project::LoadedGraph {
+        graph: common::graph(
+            r#"Graph(format: 1, scene: "../assets/scenes/still_life_animated.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
+        ),
+        path: common::root().join("graphs/keyframed.ron"),
+    };
+    let mut renderer = Renderer::new_headless().unwrap();
+    let read = |renderer: &mut Renderer, target: &str, time: f32, channel: usize| -> Vec<f32> {
+        let request = RenderRequest {
+            width: 96,
+            height: 54,
+            target: Some(SocketRef::parse(target).unwrap()),
+            camera: Some(scene.camera),
+            time,
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &loaded, &request).unwrap();
+        let n = r.image.data.len() / (96 * 54);
+        r.image
+            .data
+            .chunks_exact(n)
+            .map(|p| p[channel.min(n - 1)])
+            .collect()
+    };
+    let (d0, d1, d2) = (
+        read(&mut renderer, "scene.pigment_ctrl", 0.0, 2),
+        read(&mut renderer, "scene.pigment_ctrl", 1.0, 2),
+        read(&mut renderer, "scene.pigment_ctrl", 2.0, 2),
+    );
+    // Only pixels that see the same surface at all three times (the turning box passes in
+    // front of the vase half-way).
+    let (z0, z1, z2) = (
+        read(&mut renderer, "scene.depth", 0.0, 0),
+        read(&mut renderer, "scene.depth", 1.0, 0),
+        read(&mut renderer, "scene.depth", 2.0, 0),
+    );
+    let vase_pixels: Vec<usize> = (0..d0.len())
+        .filter(|&i| z0[i] == z1[i] && z1[i] == z2[i])
+        .filter(|&i| (d2[i] - d0[i] - 1.0).abs() < 1e-3)
+        .collect();
+    assert!(
+        vase_pixels.len() > 30,
+        "{} pixels gained the keyed density",
+        vase_pixels.len()
+    );
+    for &i in &vase_pixels {
+        assert!(
+            (d1[i] - d0[i] - 0.5).abs() < 1e-3,
+            "pixel {i}: half-way the density rose by {}, not 0.5",
+            d1[i] - d0[i]
+        );
+    }
+}
+
+// ---- The Utah teapot -------------------------------------------------------------------
+
+/// Newell's table read here without the generator: (patches of 16 point indices, points).
+fn newell_table() -> Vec<[[glam::DVec3; 4]; 4]> {
+    let text =
+        std::fs::read_to_string(common::root().join("assets/scenes/newell_teapot.txt")).unwrap();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let patches: usize = lines[0].trim().parse().unwrap();
+    let points: usize = lines[1 + patches].trim().parse().unwrap();
+    let point = |k: usize| {
+        let c: Vec<f64> = lines[2 + patches + k]
+            .split(',')
+            .map(|c| c.trim().parse().unwrap())
+            .collect();
+        glam::DVec3::new(c[0], c[1], c[2])
+    };
+    assert_eq!((patches, points), (32, 306));
+    (0..patches)
+        .map(|k| {
+            let idx: Vec<usize> = lines[1 + k]
+                .split(',')
+                .map(|i| i.trim().parse().unwrap())
+                .collect();
+            let mut p = [[glam::DVec3::ZERO; 4]; 4];
+            for (slot, i) in idx.iter().enumerate() {
+                p[slot / 4][slot % 4] = point(i - 1);
+            }
+            p
+        })
+        .collect()
+}
+
+/// A point of a bicubic Bézier patch by de Casteljau's construction (u over the rows, v along
+/// them): a reference independent of the generator's Bernstein sums.
+fn bezier(p: &[[glam::DVec3; 4]; 4], u: f64, v: f64) -> glam::DVec3 {
+    let curve = |c: [glam::DVec3; 4], t: f64| {
+        let l1 = [0, 1, 2].map(|i| c[i].lerp(c[i + 1], t));
+        let l2 = [0, 1].map(|i| l1[i].lerp(l1[i + 1], t));
+        l2[0].lerp(l2[1], t)
+    };
+    curve(p.map(|row| curve(row, v)), u)
+}
+
+/// The patch's unit normal by central finite differences (one-sided at its borders), in the
+/// table's orientation ∂S/∂v × ∂S/∂u; where a row collapses to a point, the normal of the
+/// neighbouring row 10⁻⁴ away.
+fn finite_difference_normal(p: &[[glam::DVec3; 4]; 4], u: f64, v: f64) -> glam::DVec3 {
+    let h = 1e-5;
+    let d = |t: f64| ((t - h).max(0.0), (t + h).min(1.0));
+    let ((u0, u1), (v0, v1)) = (d(u), d(v));
+    let su = (bezier(p, u1, v) - bezier(p, u0, v)) / (u1 - u0);
+    let sv = (bezier(p, u, v1) - bezier(p, u, v0)) / (v1 - v0);
+    if sv.length() < 1e-6 {
+        return finite_difference_normal(p, if u < 0.5 { 1e-4 } else { 1.0 - 1e-4 }, v);
+    }
+    sv.cross(su).normalize()
+}
+
+/// Patches of each teapot mesh (rim, body and bottom; lid; handle; spout).
+fn teapot_patches_of(mesh: &str) -> Vec<usize> {
+    match mesh {
+        "teapot_body" => (0..12).chain(28..32).collect(),
+        "teapot_lid" => (20..28).collect(),
+        "teapot_handle" => (12..16).collect(),
+        "teapot_spout" => (16..20).collect(),
+        _ => panic!("not a teapot part: {mesh}"),
+    }
+}
+
+const TEAPOT_PARTS: [&str; 4] = ["teapot_body", "teapot_lid", "teapot_handle", "teapot_spout"];
+
+fn teapot() -> atelier::scene::Scene {
+    let text = generate::teapot_gltf().unwrap();
+    load_from_bytes(text.as_bytes(), Path::new("."), "teapot.gltf").unwrap()
+}
+
+#[test]
+fn shipped_teapot_is_the_generators_output() {
+    let scenes = common::root().join("assets/scenes");
+    let shipped = std::fs::read_to_string(scenes.join("teapot.gltf")).unwrap();
+    assert!(
+        shipped == generate::teapot_gltf().unwrap(),
+        "assets/scenes/teapot.gltf is stale: run `cargo run --example generate_assets -- scenes`"
+    );
+    let shipped = std::fs::read_to_string(scenes.join("teapot.art.json")).unwrap();
+    assert!(
+        shipped == generate::teapot_art_json(),
+        "assets/scenes/teapot.art.json is stale: run `cargo run --example generate_assets -- scenes`"
+    );
+    let notice = std::fs::read_to_string(scenes.join("TEAPOT-NOTICE.txt")).unwrap();
+    assert!(notice.contains("Martin Newell") && notice.contains("public domain"));
+}
+
+#[test]
+fn teapot_loads_with_its_parts_triangles_and_camera() {
+    let scene = teapot();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert!(scene.camera_from_file);
+    assert!(scene.lights.is_empty(), "lit by the default key light");
+    let names: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "table",
+            "teapot_body",
+            "teapot_lid",
+            "teapot_handle",
+            "teapot_spout"
+        ]
+    );
+    // 16 × 16 quads per patch, two triangles each, less one per quad of the eight patches that
+    // collapse a row into a point (four at the lid's apex, four at the bottom's centre).
+    let n = generate::TEAPOT_SEGMENTS as usize;
+    assert_eq!(n, 16);
+    let triangles = |name: &str| {
+        scene
+            .meshes
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap()
+            .indices
+            .len()
+            / 3
+    };
+    assert_eq!(triangles("teapot_body"), 16 * 2 * n * n - 4 * n);
+    assert_eq!(triangles("teapot_lid"), 8 * 2 * n * n - 4 * n);
+    assert_eq!(triangles("teapot_handle"), 4 * 2 * n * n);
+    assert_eq!(triangles("teapot_spout"), 4 * 2 * n * n);
+    let total: usize = TEAPOT_PARTS.iter().map(|p| triangles(p)).sum();
+    assert_eq!(total, 16256);
+    let glaze = scene
+        .materials
+        .iter()
+        .position(|m| m.name == "glaze")
+        .unwrap();
+    for part in TEAPOT_PARTS {
+        let mesh = scene.meshes.iter().find(|m| m.name == part).unwrap();
+        assert_eq!(mesh.material, Some(glaze), "{part}");
+        // No zero-area triangle, and every triangle winds counter-clockwise around the
+        // normals of its corners (front faces outside).
+        for tri in mesh.indices.chunks(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| &mesh.vertices[tri[k] as usize]);
+            let [pa, pb, pc] = [a, b, c].map(|v| glam::Vec3::from(v.position));
+            let face = (pb - pa).cross(pc - pa);
+            assert!(face.length() > 1e-9, "{part}: degenerate triangle {tri:?}");
+            for v in [a, b, c] {
+                assert!(
+                    face.normalize().dot(glam::Vec3::from(v.normal)) > 0.5,
+                    "{part}: triangle {tri:?} winds against its normals"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn teapot_normals_agree_with_finite_differences_of_the_patches() {
+    use std::collections::HashMap;
+    let patches = newell_table();
+    let scene = teapot();
+    // Samples by cell of 10⁻³; a vertex matches the samples within 10⁻⁵ of it (f32 rounding),
+    // looked up in its cell and the neighbouring ones.
+    let cell = |p: glam::DVec3| (p * 1e3).floor().as_i64vec3();
+    let near = |reference: &HashMap<[i64; 3], Vec<(glam::DVec3, glam::DVec3)>>, p: glam::DVec3| {
+        let c = cell(p);
+        let mut found = Vec::new();
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let k = (c + glam::I64Vec3::new(dx, dy, dz)).to_array();
+                    for (q, n) in reference.get(&k).into_iter().flatten() {
+                        if q.distance(p) < 1e-5 {
+                            found.push(*n);
+                        }
+                    }
+                }
+            }
+        }
+        found
+    };
+    let n = generate::TEAPOT_SEGMENTS as usize;
+    for part in TEAPOT_PARTS {
+        let mesh = scene.meshes.iter().find(|m| m.name == part).unwrap();
+        // Every parameter sample of the part's patches, by position in the table's space.
+        let mut reference: HashMap<[i64; 3], Vec<(glam::DVec3, glam::DVec3)>> = HashMap::new();
+        for &k in &teapot_patches_of(part) {
+            for i in 0..=n {
+                for j in 0..=n {
+                    let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                    let normal = finite_difference_normal(&patches[k], u, v);
+                    let at = bezier(&patches[k], u, v);
+                    reference
+                        .entry(cell(at).to_array())
+                        .or_default()
+                        .push((at, normal));
+                }
+            }
+        }
+        let mut worst = 0.0f64;
+        for (i, v) in mesh.vertices.iter().enumerate() {
+            let p = glam::Vec3::from(v.position).as_dvec3();
+            let normal = glam::Vec3::from(v.normal).as_dvec3();
+            assert!(
+                (normal.length() - 1.0).abs() < 1e-5,
+                "{part} vertex {i}: normal {normal}"
+            );
+            let candidates = near(&reference, p);
+            assert!(
+                !candidates.is_empty(),
+                "{part} vertex {i} at {p} is no sample of its patches"
+            );
+            let angle = candidates
+                .iter()
+                .map(|r| r.dot(normal).clamp(-1.0, 1.0).acos())
+                .fold(f64::MAX, f64::min);
+            worst = worst.max(angle);
+        }
+        assert!(
+            worst < 1e-3,
+            "{part}: a normal is {worst} rad off the surface's"
+        );
+        // And every sample of the surface is in the mesh (nothing left out, no cracks).
+        let mut vertices: HashMap<[i64; 3], Vec<(glam::DVec3, glam::DVec3)>> = HashMap::new();
+        for v in &mesh.vertices {
+            let p = glam::Vec3::from(v.position).as_dvec3();
+            vertices.entry(cell(p).to_array()).or_default().push((p, p));
+        }
+        for (at, _) in reference.values().flatten() {
+            assert!(
+                !near(&vertices, *at).is_empty(),
+                "{part}: no vertex at {at}"
+            );
+        }
+    }
+}
+
+#[test]
+fn teapot_normals_point_out_of_the_pot() {
+    let patches = newell_table();
+    let scene = teapot();
+    let mesh = |name: &str| scene.meshes.iter().find(|m| m.name == name).unwrap();
+    // Body and lid are each closed but for one flat disc at z = 2.4 (the opening, the lid's
+    // rim): the signed volume of the outward-wound surface about a point of that disc is the
+    // volume it bounds, positive.
+    for (part, at_least) in [("teapot_body", 20.0), ("teapot_lid", 0.5)] {
+        let m = mesh(part);
+        let origin = glam::DVec3::new(0.0, 0.0, 2.4);
+        let volume: f64 = m
+            .indices
+            .chunks(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| {
+                    glam::Vec3::from(m.vertices[t[k] as usize].position).as_dvec3() - origin
+                });
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
+        assert!(volume > at_least, "{part}: signed volume {volume}");
+    }
+    // Handle and spout tube: normals point away from the centre of their cross-section (the
+    // two half-tube patches at the same u), except the spout's flared lip (its last section).
+    for (part, first) in [("teapot_handle", 12), ("teapot_spout", 16)] {
+        let sections = if part == "teapot_spout" { 1 } else { 2 };
+        for s in 0..sections {
+            let halves = [&patches[first + 2 * s], &patches[first + 2 * s + 1]];
+            for i in 1..8 {
+                let u = i as f64 / 8.0;
+                let ring: Vec<glam::DVec3> = halves
+                    .iter()
+                    .flat_map(|p| (0..8).map(move |j| bezier(p, u, j as f64 / 8.0)))
+                    .collect();
+                let centre = ring.iter().sum::<glam::DVec3>() / ring.len() as f64;
+                for p in halves {
+                    for j in 1..8 {
+                        let v = j as f64 / 8.0;
+                        let n = finite_difference_normal(p, u, v);
+                        assert!(
+                            n.dot(bezier(p, u, v) - centre) > 0.0,
+                            "{part} at ({u}, {v})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // The mesh's normals at the lid's apex and the bottom's centre, where a patch row
+    // collapses: straight up and straight down.
+    let at = |name: &str, z: f32| {
+        mesh(name)
+            .vertices
+            .iter()
+            .filter(|v| glam::Vec3::from(v.position).distance(glam::Vec3::new(0.0, 0.0, z)) < 1e-5)
+            .map(|v| v.normal[2])
+            .collect::<Vec<f32>>()
+    };
+    let apex = at("teapot_lid", 3.15);
+    assert!(
+        !apex.is_empty() && apex.iter().all(|z| *z > 0.9999),
+        "{apex:?}"
+    );
+    let bottom = at("teapot_body", 0.0);
+    assert!(
+        !bottom.is_empty() && bottom.iter().all(|z| *z < -0.9999),
+        "{bottom:?}"
+    );
+}
+
+#[test]
+fn teapot_bounds_stand_it_on_the_table_in_the_frame() {
+    let patches = newell_table();
+    // The surface's extent in the table's space (Z up), sampled finely.
+    let (mut lo, mut hi) = (glam::DVec3::splat(f64::MAX), glam::DVec3::splat(f64::MIN));
+    for p in &patches {
+        for i in 0..=64 {
+            for j in 0..=64 {
+                let q = bezier(p, i as f64 / 64.0, j as f64 / 64.0);
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+    }
+    assert!(
+        (lo.z, hi.z) == (0.0, 3.15) || (hi.z - 3.15).abs() < 1e-9,
+        "{lo} {hi}"
+    );
+    // Stood up in glTF's Y-up world: (x, y, z) → (x, z, −y), 0.005 above the table top.
+    let expected_min = glam::DVec3::new(lo.x, lo.z + 0.005, -hi.y);
+    let expected_max = glam::DVec3::new(hi.x, hi.z + 0.005, -lo.y);
+    let scene = teapot();
+    let (mut min, mut max) = (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN));
+    for m in scene
+        .meshes
+        .iter()
+        .filter(|m| m.name.starts_with("teapot_"))
+    {
+        for v in &m.vertices {
+            let w = m
+                .world_from_mesh
+                .transform_point3(glam::Vec3::from(v.position));
+            min = min.min(w);
+            max = max.max(w);
+        }
+    }
+    let (min, max) = (min.as_dvec3(), max.as_dvec3());
+    assert!(
+        (min - expected_min).abs().max_element() < 5e-3
+            && (max - expected_max).abs().max_element() < 5e-3,
+        "teapot bounds {min}..{max}, expected {expected_min}..{expected_max}"
+    );
+    // The table top lies at y = 0 under the whole pot, and the scene's bounds hold both.
+    let table = scene.meshes.iter().find(|m| m.name == "table").unwrap();
+    let top = table
+        .vertices
+        .iter()
+        .map(|v| {
+            table
+                .world_from_mesh
+                .transform_point3(glam::Vec3::from(v.position))
+        })
+        .fold(glam::Vec3::splat(f32::MIN), glam::Vec3::max);
+    let bottom_corner = table
+        .vertices
+        .iter()
+        .map(|v| {
+            table
+                .world_from_mesh
+                .transform_point3(glam::Vec3::from(v.position))
+        })
+        .fold(glam::Vec3::splat(f32::MAX), glam::Vec3::min);
+    assert!(top.y.abs() < 1e-6, "table top at {}", top.y);
+    assert!(bottom_corner.x < min.x as f32 && top.x > max.x as f32);
+    assert!(bottom_corner.z < min.z as f32 && top.z > max.z as f32);
+    let (smin, smax) = scene.bounds;
+    assert!(smin.cmple(min.as_vec3()).all() && smax.cmpge(max.as_vec3()).all());
+    // The camera frames the pot: every corner of its box projects inside a 16:9 frame, and
+    // the pot spans more than half the frame's width.
+    let clip = scene.camera.projection(16.0 / 9.0) * scene.camera.view();
+    let (mut left, mut right) = (f32::MAX, f32::MIN);
+    for k in 0..8 {
+        let pick = |bit: usize, a: f64, b: f64| if k >> bit & 1 == 0 { a } else { b };
+        let corner = glam::Vec3::new(
+            pick(0, min.x, max.x) as f32,
+            pick(1, min.y, max.y) as f32,
+            pick(2, min.z, max.z) as f32,
+        );
+        let ndc = clip.project_point3(corner);
+        assert!(
+            ndc.x.abs() < 1.0 && ndc.y.abs() < 1.0,
+            "corner {corner} at {ndc}"
+        );
+        left = left.min(ndc.x);
+        right = right.max(ndc.x);
+    }
+    assert!(
+        right - left > 0.8,
+        "the pot spans {} of the frame's width",
+        (right - left) / 2.0
+    );
+}
+
+#[test]
+fn teapot_controls_and_its_proxy_reach_the_control_maps() {
+    let path = common::root().join("assets/scenes/teapot.gltf");
+    // The sidecar's proxy joins the scene on load (and only then).
+    assert!(
+        atelier::scene::load_gltf(&path)
+            .unwrap()
+            .meshes
+            .iter()
+            .all(|m| m.proxy.is_none())
+    );
+    let scene = atelier::scene::load(&path).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let proxy = scene
+        .meshes
+        .iter()
+        .find(|m| m.name == "shadow_bleed")
+        .unwrap();
+    assert!(proxy.proxy.is_some());
+    assert!(
+        proxy
+            .vertices
+            .iter()
+            .all(|v| v.control[3][2] == 0.9 && v.control[2][0] == -0.3)
+    );
+    // Painted on the pot: wider edges on handle and spout only; pigment density high on some
+    // vertices (the shaded side) and zero on others (the lit side).
+    for part in TEAPOT_PARTS {
+        let m = scene.meshes.iter().find(|m| m.name == part).unwrap();
+        let edged = m.vertices.iter().all(|v| v.control[2][1] == 0.3);
+        assert_eq!(
+            edged,
+            part == "teapot_handle" || part == "teapot_spout",
+            "{part}"
+        );
+    }
+    let body = scene
+        .meshes
+        .iter()
+        .find(|m| m.name == "teapot_body")
+        .unwrap();
+    assert!(body.vertices.iter().any(|v| v.control[0][2] > 0.25));
+    assert!(body.vertices.iter().any(|v| v.control[0][2] == 0.0));
+
+    // On the GPU: the abstraction map holds the proxy's blending where its footprint is and
+    // nothing far from it; the pigment map is denser on the pot's side away from the key
+    // light (upper left of the camera) than on its lit side.
+    let project = common::project();
+    let graph = project.load_graph("graphs/framework.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let (w, h) = (192u32, 108u32);
+    let mut at = |target: &str| {
+        let request = RenderRequest {
+            width: w,
+            height: h,
+            target: Some(SocketRef::parse(target).unwrap()),
+            scene: Some(path.clone()),
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &graph, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0, "{target}");
+        r.image
+    };
+    let abstraction = at("scene.abstraction_ctrl");
+    let pigment = at("scene.pigment_ctrl");
+    let blended = abstraction
+        .data
+        .chunks(4)
+        .filter(|p| (p[2] - 0.9).abs() < 1e-3)
+        .count();
+    let total = (w * h) as usize;
+    assert!(
+        blended > total / 100 && blended < total / 4,
+        "{blended} pixels blended"
+    );
+    assert_eq!(abstraction.pixel(0, 0)[2], 0.0);
+    assert_eq!(abstraction.pixel(w - 1, 0)[2], 0.0);
+    let density: Vec<f32> = pigment.data.chunks(4).map(|p| p[2]).collect();
+    let mean = |x0: u32, x1: u32| {
+        let v: Vec<f32> = (0..h)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .map(|(x, y)| density[(y * w + x) as usize])
+            .filter(|d| *d != 0.0)
+            .collect();
+        v.iter().sum::<f32>() / v.len().max(1) as f32
+    };
+    // The pot spans about 26 % to 72 % of the frame's width.
+    let (left, right) = (
+        mean(w * 28 / 100, w * 42 / 100),
+        mean(w * 56 / 100, w * 70 / 100),
+    );
+    assert!(right > left + 0.1, "density left {left}, right {right}");
+}
+
+#[test]
+fn the_still_life_tablecloth_is_no_edge_field() {
+    // A painter lays the table in as one wash: its texture varies slowly and faintly, so
+    // neither edge detection nor impasto finds structure in it.
+    let scene = still_life();
+    let table = scene.meshes.iter().find(|m| m.name == "table").unwrap();
+    let material = &scene.materials[table.material.unwrap()];
+    let texture = &scene.textures[material.base_color_texture.unwrap()];
+    let (tw, th) = (texture.width as usize, texture.height as usize);
+    let luma = |x: usize, y: usize| {
+        let p = &texture.rgba8[(y % th * tw + x % tw) * 4..][..3];
+        0.2126 * f32::from(p[0]) + 0.7152 * f32::from(p[1]) + 0.0722 * f32::from(p[2])
+    };
+    let (mut lo, mut hi, mut step) = (f32::MAX, f32::MIN, 0.0f32);
+    for y in 0..th {
+        for x in 0..tw {
+            let l = luma(x, y);
+            lo = lo.min(l);
+            hi = hi.max(l);
+            // Seamless, and no texel-to-texel step (the old linen's weave stepped by 50).
+            step = step
+                .max((luma(x + 1, y) - l).abs())
+                .max((luma(x, y + 1) - l).abs());
+        }
+    }
+    assert!(hi - lo < 24.0, "luma range {lo}..{hi} of 255");
+    assert!(step <= 2.0, "neighbouring texels differ by {step} of 255");
+    // One tile over the table top (no repeats that shrink it).
+    let uv_span = table
+        .vertices
+        .iter()
+        .map(|v| v.uv[0].abs().max(v.uv[1].abs()))
+        .fold(0.0f32, f32::max);
+    assert!(uv_span <= 1.0);
+    // Lighter, narrower edges painted on it.
+    assert!(
+        table
+            .vertices
+            .iter()
+            .all(|v| v.control[2][0] < 0.0 && v.control[2][1] < 0.0)
+    );
+}
+
+// ---- Distances that follow the scene ---------------------------------------------------
+
+/// A third-party model far from the origin and from its camera: the glTF sample BoxTextured
+/// (1 unit) scaled to 150 units, moved to (1000, 200, −500), and a file camera 650 units away
+/// looking at it. Returns the file and the camera's unit direction from the box.
+fn far_box(dir: &Path) -> (std::path::PathBuf, glam::Vec3) {
+    let text =
+        std::fs::read_to_string(common::root().join("tests/data/gltf/BoxTextured.gltf")).unwrap();
+    let mut doc: Value = serde_json::from_str(&text).unwrap();
+    let center = glam::Vec3::new(1000.0, 200.0, -500.0);
+    let to_camera = glam::Vec3::new(0.55, 0.45, 0.7).normalize();
+    let eye = center + to_camera * 650.0;
+    // The root node's Z-up → Y-up matrix, scaled and moved.
+    let root: Vec<f32> = doc["nodes"][0]["matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect();
+    let placed = glam::Mat4::from_translation(center)
+        * glam::Mat4::from_scale(glam::Vec3::splat(150.0))
+        * glam::Mat4::from_cols_slice(&root);
+    doc["nodes"][0]["matrix"] = serde_json::json!(placed.to_cols_array());
+    let (_, rotation, _) = glam::Mat4::look_at_rh(eye, center, glam::Vec3::Y)
+        .inverse()
+        .to_scale_rotation_translation();
+    doc["cameras"] = serde_json::json!([{"type": "perspective",
+        "perspective": {"yfov": 0.5, "znear": 1.0, "zfar": 5000.0}}]);
+    let nodes = doc["nodes"].as_array_mut().unwrap();
+    nodes.push(
+        serde_json::json!({"camera": 0, "translation": eye.to_array(),
+        "rotation": rotation.to_array()}),
+    );
+    let camera_node = nodes.len() - 1;
+    doc["scenes"][0]["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!(camera_node));
+    let path = dir.join("far_box.gltf");
+    std::fs::write(&path, serde_json::to_string(&doc).unwrap()).unwrap();
+    (path, to_camera)
+}
+
+/// Of the object pixels (scene surface mask), the fraction whose 8-bit sRGB colour differs
+/// from the paper (the median background colour) by more than 0.1 in some channel, and the
+/// mean of that largest difference.
+fn object_contrast(
+    out: &atelier::render::Rendered,
+    mask: &atelier::render::Rendered,
+) -> (f64, f64) {
+    let rgba = atelier::image_io::to_rgba8(&out.image, out.socket_type);
+    let on: Vec<bool> = mask
+        .image
+        .data
+        .chunks_exact(4)
+        .map(|p| p[3] > 0.5)
+        .collect();
+    let paper: Vec<f64> = (0..3)
+        .map(|c| {
+            let mut v: Vec<u8> = rgba
+                .chunks_exact(4)
+                .zip(&on)
+                .filter(|(_, o)| !**o)
+                .map(|(p, _)| p[c])
+                .collect();
+            v.sort_unstable();
+            f64::from(v[v.len() / 2]) / 255.0
+        })
+        .collect();
+    let diffs: Vec<f64> = rgba
+        .chunks_exact(4)
+        .zip(&on)
+        .filter(|(_, o)| **o)
+        .map(|(p, _)| {
+            (0..3)
+                .map(|c| (f64::from(p[c]) / 255.0 - paper[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    assert!(
+        diffs.len() > on.len() / 10,
+        "the box covers {} of {} pixels",
+        diffs.len(),
+        on.len()
+    );
+    let clear = diffs.iter().filter(|d| **d > 0.1).count() as f64 / diffs.len() as f64;
+    (clear, diffs.iter().sum::<f64>() / diffs.len() as f64)
+}
+
+#[test]
+fn a_third_party_scene_far_from_its_camera_shows_its_objects_in_every_style() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, to_camera) = far_box(dir.path());
+    let project = common::project();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let request = |target: Option<&str>| RenderRequest {
+        width: 192,
+        height: 108,
+        scene: Some(scene.clone()),
+        target: target.map(|t| SocketRef::parse(t).unwrap()),
+        ..Default::default()
+    };
+    // The visible depths by hand: the box's corners lie 75 · (|x| + |y| + |z|) of the view
+    // direction nearer and farther than its centre, 650 units away (all of it is in view).
+    let reach = 75.0 * (to_camera.x.abs() + to_camera.y.abs() + to_camera.z.abs());
+    let (near, far) = (f64::from(650.0 - reach), f64::from(650.0 + reach));
+    for style in ["watercolor", "oil", "charcoal"] {
+        let graph = project.load_graph(format!("graphs/{style}.ron")).unwrap();
+        let mask = renderer
+            .render(&project, &graph, &request(Some("scene.specular")))
+            .unwrap();
+        let out = renderer.render(&project, &graph, &request(None)).unwrap();
+        let (clear, mean) = object_contrast(&out, &mask);
+        assert!(
+            clear >= 0.5 && mean >= 0.1,
+            "{style}: the box reads as paper: {:.0} % of its pixels differ from the paper by > 0.1, mean difference {mean:.3}",
+            clear * 100.0
+        );
+        // The plan shows the depth range in use: from the nearest surface in view to 3.3 ×
+        // the farthest (docs/material.md).
+        let depth = out
+            .plan
+            .scene_relative
+            .iter()
+            .find(|r| r.param == "depth_range")
+            .unwrap();
+        assert_eq!(depth.mode, "auto", "{style}");
+        let atelier::graph::ParamValue::Vector(v) = &depth.value else {
+            panic!("{style}: {:?}", depth.value);
+        };
+        assert!(
+            (v[0] - near).abs() < 1e-3 * near && (v[1] - 3.3 * far).abs() < 1e-3 * far,
+            "{style}: depth range in use {v:?}, expected ({near:.2}, {:.2})",
+            3.3 * far
+        );
+    }
+    // MNPR's absolute ranges (depth 8–50, fade 25–300 scene units) erase the same box into the
+    // paper: what `auto` is for.
+    let graph = project.load_graph("graphs/watercolor.ron").unwrap();
+    let absolute = RenderRequest {
+        exposed: [
+            ("depth_range_mode", atelier::graph::ParamValue::Number(1.0)),
+            (
+                "atmosphere_range_mode",
+                atelier::graph::ParamValue::Number(1.0),
+            ),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect(),
+        ..request(None)
+    };
+    let mask = renderer
+        .render(&project, &graph, &request(Some("scene.specular")))
+        .unwrap();
+    let out = renderer.render(&project, &graph, &absolute).unwrap();
+    let (clear, _) = object_contrast(&out, &mask);
+    assert!(clear < 0.1, "absolute MNPR ranges: {clear}");
+    let depth = &out.plan.scene_relative[0];
+    assert_eq!(
+        (depth.mode.as_str(), &depth.value),
+        (
+            "absolute",
+            &atelier::graph::ParamValue::Vector(vec![8.0, 50.0])
+        )
+    );
+}
+
+#[test]
+fn check_plan_prints_the_distances_in_use() {
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_atelier"))
+            .args(args)
+            .current_dir(common::root())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let text = run(&[
+        "check",
+        "graphs/watercolor.ron",
+        "--plan",
+        "--size",
+        "480x270",
+    ]);
+    let line = |param: &str| {
+        text.lines()
+            .find(|l| l.starts_with(&format!("in use: prep.{param} = (")))
+            .unwrap_or_else(|| panic!("no `{param}` line in:\n{text}"))
+            .to_string()
+    };
+    assert!(line("depth_range").contains("(auto: "), "{text}");
+    assert!(line("atmosphere_range").contains("(auto: "), "{text}");
+    // The JSON has the same values, and they follow the still life's visible depths: the
+    // range starts at the nearest surface and contains the farthest below 1.
+    let json: Value = serde_json::from_str(
+        run(&[
+            "check",
+            "graphs/watercolor.ron",
+            "--json",
+            "--size",
+            "480x270",
+        ])
+        .trim(),
+    )
+    .unwrap();
+    let depth = json["scene_relative"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["param"] == "depth_range")
+        .unwrap();
+    assert_eq!(depth["mode"], "auto");
+    let v: Vec<f64> = depth["value"]
+        .as_array()
+        .map(|a| a.iter().map(|x| x.as_f64().unwrap()).collect())
+        .unwrap_or_default();
+    assert_eq!(v.len(), 2, "{depth}");
+    assert!(v[0] > 0.5 && v[1] > 3.0 * v[0], "{depth}");
+}
