@@ -64,7 +64,7 @@ fn median_frame_ms(n: usize) -> Frames {
             app
         });
     let _ = h.try_run();
-    let adapter = h.state().renderer().ctx.adapter_name();
+    let adapter = h.state().renderer().context().adapter_name();
     let measure = |h: &mut Harness<EditorApp>| {
         for _ in 0..5 {
             h.step();

@@ -28,7 +28,8 @@ fn main() -> Result<(), String> {
     for sub in ["nodes", "shaders", "graphs", "assets"] {
         copy_dir(&root.join(sub), &dir.join(sub)).map_err(|e| e.to_string())?;
     }
-    let mut session = LiveSession::open(&dir, &dir.join("graphs/soft_glow.ron"), None)?;
+    let mut session = LiveSession::open(&dir, &dir.join("graphs/soft_glow.ron"), None)
+        .map_err(|e| e.to_string())?;
     let mut renderer = Renderer::new_headless().map_err(|e| e.to_string())?;
     let request = RenderRequest {
         width: 512,
@@ -56,7 +57,9 @@ fn main() -> Result<(), String> {
         let t0 = Instant::now();
         std::fs::write(&shader, text).map_err(|e| e.to_string())?;
         let changed = loop {
-            let c = session.wait(Duration::from_secs(5))?;
+            let c = session
+                .wait(Duration::from_secs(5))
+                .map_err(|e| e.to_string())?;
             if !c.is_empty() {
                 break c;
             }
@@ -72,7 +75,7 @@ fn main() -> Result<(), String> {
     latencies.sort_by(f64::total_cmp);
     println!(
         "adapter: {}; debounce {} ms; 512x512 soft_glow graph, change to `blend`",
-        renderer.ctx.adapter_name(),
+        renderer.context().adapter_name(),
         DEBOUNCE.as_millis()
     );
     println!("| runs | median (ms) | min (ms) | max (ms) |");

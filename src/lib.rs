@@ -1,8 +1,15 @@
 //! Atelier: a node-based stylization graph renderer.
 //!
 //! The data flow is `graph` (the document) + `registry` (node kinds) → `compile` (a pure
-//! [`compile::Plan`]) → `gpu` (executes the plan with wgpu) → images. The CLI and, later, the
-//! editor are thin front ends over [`project::Project`] and [`render::Renderer`].
+//! [`compile::Plan`]) → `gpu` (prepares the plan, then records it with wgpu) → images. The CLI
+//! and the editor are thin front ends over [`project::Project`] and [`render::Renderer`].
+//!
+//! What a library user needs: [`project`] (open a project, load graphs), [`render`] (render a
+//! graph or any target of it), [`graph`] (edit documents), [`registry`] (node kinds and their
+//! values), [`compile`] (the plan, for inspection), [`image_io`] and [`compare`] (write and
+//! compare images). The runtime's internals (pipeline cache, texture pool, prepared passes, the
+//! scene's GPU state) are crate-private; the modules are layered as `tests/it/layering.rs`
+//! checks (docs/design-notes.md, "Layers").
 //!
 //! ```no_run
 //! use atelier::{project::Project, render::{Renderer, RenderRequest}};
@@ -15,7 +22,7 @@
 //! # Ok::<(), anyhow::Error>(())
 //! ```
 
-pub mod bench;
+pub(crate) mod bench;
 pub mod ci;
 pub mod cli;
 pub mod compare;
@@ -32,7 +39,7 @@ pub mod registry;
 pub mod reload;
 pub mod render;
 pub mod scene;
-pub mod sequence;
+pub(crate) mod sequence;
 pub mod substrate;
 
 /// The README's library example, compiled as a doc test so it stays true.

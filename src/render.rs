@@ -26,8 +26,42 @@ pub enum RenderError {
     Scene(#[from] scene::SceneError),
     #[error(transparent)]
     Gpu(#[from] GpuError),
-    #[error("{0}")]
-    Input(String),
+    /// The compiled plan has no output to read back.
+    #[error("the plan produces no output")]
+    NoOutput,
+    #[error("{scene}: the GPU refused the scene's buffers or textures: {why}")]
+    SceneRefused { scene: String, why: String },
+    #[error(
+        "{graph}: the graph renders a scene but names none; set `scene` in the graph or pass --scene"
+    )]
+    NoScene { graph: String },
+    #[error("{graph}: node `{node}`: parameter `path` names no image file")]
+    NoImagePath { graph: String, node: String },
+    #[error("{graph}: node `{node}`: image path {source}")]
+    ImagePath {
+        graph: String,
+        node: String,
+        source: crate::files::PathError,
+    },
+    #[error("node `{node}`: {source}")]
+    Image {
+        node: String,
+        source: crate::image_io::ImageError,
+    },
+    #[error("{graph}: node `{node}`: parameter `{param}`: {source}")]
+    FileTexturePath {
+        graph: String,
+        node: String,
+        param: String,
+        source: crate::files::PathError,
+    },
+    #[error("{graph}: node `{node}`: parameter `{param}`: {source}")]
+    FileTexture {
+        graph: String,
+        node: String,
+        param: String,
+        source: crate::image_io::ImageError,
+    },
 }
 
 /// What to render, beyond the graph itself.
@@ -175,12 +209,12 @@ pub fn resolve_scene_on_cpu(graph: &LoadedGraph, scene: Option<&Path>, time: f32
 
 /// A GPU context with its caches (pipelines, textures, uploaded scenes), reused across frames.
 pub struct Renderer {
-    pub ctx: Context,
+    pub(crate) ctx: Context,
     /// Device losses this renderer recovered from (each: why), for front ends to show.
     pub recoveries: Vec<String>,
     /// Warnings of the scenes loaded so far (unknown material keys, …), for front ends to show.
     pub warnings: Vec<String>,
-    pub executor: Executor,
+    pub(crate) executor: Executor,
     /// The scene pass's pipelines, shared by every scene this renderer uploads.
     scene_pipelines: ScenePipelines,
     /// Scenes uploaded so far (each is buffers, textures and bind groups).
@@ -273,6 +307,17 @@ impl Renderer {
             + self.scene_uploads
     }
 
+    /// The device this renderer renders on.
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    /// Reads a resource of the plan last executed back to the CPU (any target, not only the
+    /// plan's outputs).
+    pub fn read_resource(&self, plan: &Plan, resource: usize) -> Result<TargetImage, GpuError> {
+        self.executor.read(&self.ctx, plan, resource)
+    }
+
     pub fn new_headless() -> Result<Renderer, GpuError> {
         Ok(Renderer::with_context(Context::new_headless()?))
     }
@@ -353,10 +398,7 @@ impl Renderer {
         }
         let mut plan = self.compile(project, graph, request)?;
         let stats = self.execute_resolving(project, graph, request, &mut plan)?;
-        let output = plan
-            .outputs
-            .first()
-            .ok_or_else(|| RenderError::Input("the plan produces no output".to_string()))?;
+        let output = plan.outputs.first().ok_or(RenderError::NoOutput)?;
         let mut image = self.executor.read(&self.ctx, &plan, output.resource)?;
         // A target of a node that a tier runs at a lower resolution comes back at the size
         // asked for (bilinear), like the graph's output.
@@ -427,10 +469,10 @@ impl Renderer {
         });
         let gpu = gpu?;
         if let Some(why) = err {
-            return Err(RenderError::Input(format!(
-                "{}: the GPU refused the scene's buffers or textures: {why}",
-                path.display()
-            )));
+            return Err(RenderError::SceneRefused {
+                scene: path.display().to_string(),
+                why,
+            });
         }
         Ok(gpu)
     }
@@ -464,12 +506,13 @@ impl Renderer {
             return Ok(None);
         }
         {
-            let path = request.scene.clone().or_else(|| graph.scene_path()).ok_or_else(|| {
-                RenderError::Input(format!(
-                    "{}: the graph renders a scene but names none; set `scene` in the graph or pass --scene",
-                    graph.path.display()
-                ))
-            })?;
+            let path = request
+                .scene
+                .clone()
+                .or_else(|| graph.scene_path())
+                .ok_or_else(|| RenderError::NoScene {
+                    graph: graph.path.display().to_string(),
+                })?;
             let sidecar = scene::art::path_for(&path);
             let stamp = (modified(&path), modified(&sidecar));
             let fresh = !matches!(self.scenes.get(&path), Some(c) if c.modified == stamp && stamp.0.is_some());
@@ -555,27 +598,30 @@ impl Renderer {
             let rel = match pass.params.get("path") {
                 Some(crate::graph::ParamValue::Text(t)) if !t.is_empty() => t.clone(),
                 _ => {
-                    return Err(RenderError::Input(format!(
-                        "{}: node `{}`: parameter `path` names no image file",
-                        graph.path.display(),
-                        pass.node
-                    )));
+                    return Err(RenderError::NoImagePath {
+                        graph: graph.path.display().to_string(),
+                        node: pass.node.clone(),
+                    });
                 }
             };
-            let path = crate::files::contained_path(graph.folder(), &rel).map_err(|e| {
-                RenderError::Input(format!(
-                    "{}: node `{}`: image path {e}",
-                    graph.path.display(),
-                    pass.node
-                ))
+            let path = crate::files::contained_path(graph.folder(), &rel).map_err(|source| {
+                RenderError::ImagePath {
+                    graph: graph.path.display().to_string(),
+                    node: pass.node.clone(),
+                    source,
+                }
             })?;
             let key = (path.clone(), res.width, res.height);
             let stamp = modified(&path);
             let fresh =
                 !matches!(self.images.get(&key), Some((m, _)) if *m == stamp && stamp.is_some());
             if fresh {
-                let img = crate::image_io::read_linear(&path, res.width, res.height)
-                    .map_err(|e| RenderError::Input(format!("node `{}`: {e}", pass.node)))?;
+                let img = crate::image_io::read_linear(&path, res.width, res.height).map_err(
+                    |source| RenderError::Image {
+                        node: pass.node.clone(),
+                        source,
+                    },
+                )?;
                 self.images.insert(key.clone(), (stamp, img));
             }
             image_keys.push((pass.node.clone(), key));
@@ -614,24 +660,24 @@ impl Renderer {
                     _ => continue,
                 };
                 let path = crate::files::path_beside(graph.folder(), &rel, &project.root).map_err(
-                    |e| {
-                        RenderError::Input(format!(
-                            "{}: node `{}`: parameter `{param}`: {e}",
-                            graph.path.display(),
-                            pass.node
-                        ))
+                    |source| RenderError::FileTexturePath {
+                        graph: graph.path.display().to_string(),
+                        node: pass.node.clone(),
+                        param: param.clone(),
+                        source,
                     },
                 )?;
                 let key = (path.clone(), 0, 0);
                 let stamp = modified(&path);
                 let fresh = !matches!(self.images.get(&key), Some((m, _)) if *m == stamp && stamp.is_some());
                 if fresh {
-                    let img = crate::image_io::read_data(&path).map_err(|e| {
-                        RenderError::Input(format!(
-                            "{}: node `{}`: parameter `{param}`: {e}",
-                            graph.path.display(),
-                            pass.node
-                        ))
+                    let img = crate::image_io::read_data(&path).map_err(|source| {
+                        RenderError::FileTexture {
+                            graph: graph.path.display().to_string(),
+                            node: pass.node.clone(),
+                            param: param.clone(),
+                            source,
+                        }
                     })?;
                     self.images.insert(key.clone(), (stamp, img));
                 }

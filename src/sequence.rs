@@ -76,10 +76,6 @@ impl FrameRange {
         self.last - self.first + 1
     }
 
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
     pub fn frames(&self) -> impl Iterator<Item = u32> {
         self.first..=self.last
     }

@@ -174,7 +174,7 @@ impl EditorApp {
         let changed = match self.session.wait(Duration::ZERO) {
             Ok(c) => c,
             Err(e) => {
-                self.log(LogLevel::Error, e);
+                self.log(LogLevel::Error, e.to_string());
                 return;
             }
         };

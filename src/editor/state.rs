@@ -95,7 +95,8 @@ impl EditorApp {
             render_state.queue.clone(),
         );
         let (session, loaded) =
-            LiveProject::open(&options.project_root, &options.graph, options.scene)?;
+            LiveProject::open(&options.project_root, &options.graph, options.scene)
+                .map_err(|e| e.to_string())?;
         let renderer = Renderer::with_context(ctx);
         let preview = Preview::new(
             render_state.renderer.clone(),

@@ -13,6 +13,6 @@ pub use context::{
     Context, GpuError, choose_adapter, choose_adapter_of, device_descriptor, texture_format,
 };
 pub use executor::{Executor, FrameInputs, FrameStats, PassTiming, ScenePass, SceneTarget, Timing};
-pub use pipelines::{CachedPipeline, FrameUniform, PipelineCache, PipelineKey, scoped};
-pub use pool::{PooledTexture, TexturePool};
-pub use readback::{TargetImage, map_for_reading, read_texture};
+pub(crate) use pipelines::scoped;
+pub use readback::TargetImage;
+pub(crate) use readback::{map_for_reading, read_texture};

@@ -131,14 +131,6 @@ impl PipelineCache {
         self.built
     }
 
-    pub fn len(&self) -> usize {
-        self.pipelines.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.pipelines.is_empty()
-    }
-
     pub fn module(
         &mut self,
         ctx: &Context,

@@ -329,7 +329,7 @@ impl Registry {
 }
 
 /// Loads one descriptor and its shader.
-pub fn load_kind(
+pub(crate) fn load_kind(
     root: &Path,
     shaders_dir: &Path,
     library: &mut ShaderLibrary,

@@ -6,7 +6,8 @@
 mod apply;
 mod watcher;
 
-pub use watcher::{DEBOUNCE, Watcher, relevant};
+use watcher::Watcher;
+pub use watcher::{DEBOUNCE, WatchError};
 
 use crate::compile::CompileErrors;
 use crate::graph::{Graph, GraphFileError};
@@ -46,6 +47,17 @@ pub enum ReloadError {
     /// The graph file changed into one that does not load.
     #[error(transparent)]
     GraphFile(#[from] GraphFileError),
+}
+
+/// Why a live project or session could not open.
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error(transparent)]
+    Project(#[from] crate::project::ProjectError),
+    #[error(transparent)]
+    Graph(#[from] GraphFileError),
+    #[error(transparent)]
+    Watch(#[from] WatchError),
 }
 
 impl ReloadError {
@@ -155,11 +167,11 @@ impl Watch {
         project_root: &Path,
         graph: &Path,
         scene: Option<PathBuf>,
-    ) -> Result<(Project, LoadedGraph, Option<PathBuf>, Watch), String> {
+    ) -> Result<(Project, LoadedGraph, Option<PathBuf>, Watch), OpenError> {
         let root = absolute(project_root);
         let project = Project::open(&root)?;
         let graph_path = absolute(graph);
-        let graph = project.load_graph(&graph_path).map_err(|e| e.to_string())?;
+        let graph = project.load_graph(&graph_path)?;
         let scene = scene.map(|s| absolute(&s));
         let mut folders = vec![
             root.join("shaders"),
@@ -195,7 +207,7 @@ impl Watch {
         self.own_outputs.push(absolute_path);
     }
 
-    fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+    fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, WatchError> {
         let mut changed = self.watcher.wait(timeout)?;
         changed.retain(|p| !self.own_outputs.contains(p));
         Ok(changed)
@@ -210,7 +222,7 @@ impl LiveProject {
         project_root: &Path,
         graph: &Path,
         scene: Option<PathBuf>,
-    ) -> Result<(LiveProject, LoadedGraph), String> {
+    ) -> Result<(LiveProject, LoadedGraph), OpenError> {
         let (project, graph, scene, watch) = Watch::open(project_root, graph, scene)?;
         let live = LiveProject {
             project,
@@ -228,7 +240,7 @@ impl LiveProject {
 
     /// Waits up to `timeout` for file changes (empty on timeout, and when only the front
     /// end's own outputs changed).
-    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, WatchError> {
         self.watch.wait(timeout)
     }
 
@@ -254,7 +266,7 @@ impl LiveSession {
         project_root: &Path,
         graph: &Path,
         scene: Option<PathBuf>,
-    ) -> Result<LiveSession, String> {
+    ) -> Result<LiveSession, OpenError> {
         let (project, graph, scene, watch) = Watch::open(project_root, graph, scene)?;
         Ok(LiveSession {
             project,
@@ -273,7 +285,7 @@ impl LiveSession {
 
     /// Waits up to `timeout` for file changes (empty on timeout, and when only the front
     /// end's own outputs changed).
-    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, WatchError> {
         self.watch.wait(timeout)
     }
 

@@ -12,6 +12,22 @@ use std::time::Duration;
 /// How long the debouncer waits for a burst of events to settle.
 pub const DEBOUNCE: Duration = Duration::from_millis(50);
 
+/// Why watching stopped or could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum WatchError {
+    #[error("cannot start the file watcher: {0}")]
+    Start(notify::Error),
+    #[error("cannot watch {}: {source}", .folder.display())]
+    Folder {
+        folder: PathBuf,
+        source: notify::Error,
+    },
+    #[error("the file watcher stopped")]
+    Stopped,
+    #[error("file watcher: {}", .0.join("; "))]
+    Events(Vec<String>),
+}
+
 pub struct Watcher {
     _debouncer: Debouncer<notify::RecommendedWatcher, RecommendedCache>,
     events: Receiver<DebounceEventResult>,
@@ -36,16 +52,18 @@ pub fn relevant(path: &Path) -> bool {
 
 impl Watcher {
     /// Watches each existing folder (recursively).
-    pub fn new(folders: &[PathBuf]) -> Result<Watcher, String> {
+    pub fn new(folders: &[PathBuf]) -> Result<Watcher, WatchError> {
         let (tx, rx) = channel();
-        let mut debouncer = new_debouncer(DEBOUNCE, None, tx)
-            .map_err(|e| format!("cannot start the file watcher: {e}"))?;
+        let mut debouncer = new_debouncer(DEBOUNCE, None, tx).map_err(WatchError::Start)?;
         let mut watched = BTreeSet::new();
         for folder in folders {
             if folder.is_dir() && watched.insert(folder.clone()) {
                 debouncer
                     .watch(folder, RecursiveMode::Recursive)
-                    .map_err(|e| format!("cannot watch {}: {e}", folder.display()))?;
+                    .map_err(|source| WatchError::Folder {
+                        folder: folder.clone(),
+                        source,
+                    })?;
             }
         }
         Ok(Watcher {
@@ -56,13 +74,13 @@ impl Watcher {
 
     /// Waits up to `timeout` for changes; returns the changed paths (sorted, deduplicated),
     /// empty on timeout. Watcher errors are returned as messages.
-    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, String> {
+    pub fn wait(&self, timeout: Duration) -> Result<Vec<PathBuf>, WatchError> {
         let mut paths = BTreeSet::new();
         let first = match self.events.recv_timeout(timeout) {
             Ok(batch) => batch,
             Err(RecvTimeoutError::Timeout) => return Ok(Vec::new()),
             Err(RecvTimeoutError::Disconnected) => {
-                return Err("the file watcher stopped".to_string());
+                return Err(WatchError::Stopped);
             }
         };
         let mut batches = vec![first];
@@ -84,8 +102,9 @@ impl Watcher {
                     }
                 }
                 Err(errors) => {
-                    let msgs: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
-                    return Err(format!("file watcher: {}", msgs.join("; ")));
+                    return Err(WatchError::Events(
+                        errors.iter().map(|e| e.to_string()).collect(),
+                    ));
                 }
             }
         }

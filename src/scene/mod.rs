@@ -5,7 +5,7 @@ pub mod animation;
 pub mod art;
 pub mod generate;
 mod gltf;
-pub mod gpu;
+pub(crate) mod gpu;
 pub mod material;
 pub mod variant;
 pub mod view;

@@ -682,7 +682,7 @@ fn non_finite_positions_are_refused_where_the_editor_opens_a_graph() {
         atelier::reload::LiveSession::open(tmp.path(), &tmp.path().join("graphs/case.ron"), None);
     let message = match opened {
         Ok(_) => panic!("the editor's session opened a graph with NaN positions"),
-        Err(e) => e,
+        Err(e) => e.to_string(),
     };
     assert!(
         message.contains("node `ink`: position (NaN, NaN) is not a finite canvas position"),

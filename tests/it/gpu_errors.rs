@@ -10,7 +10,7 @@ fn uncaptured_errors_are_collected_not_panics() {
     let renderer = Renderer::new_headless().unwrap();
     // An invalid texture outside any error scope: wgpu's default handler would panic.
     let _ = renderer
-        .ctx
+        .context()
         .device
         .create_texture(&wgpu::TextureDescriptor {
             label: Some("invalid"),
@@ -26,7 +26,7 @@ fn uncaptured_errors_are_collected_not_panics() {
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
-    let errors = renderer.ctx.take_uncaptured();
+    let errors = renderer.context().take_uncaptured();
     assert_eq!(errors.len(), 1, "{errors:?}");
     assert!(
         errors[0].contains("invalid") || errors[0].to_lowercase().contains("dimension"),
@@ -47,10 +47,10 @@ fn a_lost_device_is_reported_and_recreated() {
     let before = renderer.render(&project, &graph, &request).unwrap().image;
     // Destroying the device is the loss every adapter allows (drivers also lose devices on
     // resets and GPU removal).
-    renderer.ctx.device.destroy();
-    let _ = renderer.ctx.wait();
+    renderer.context().device.destroy();
+    let _ = renderer.context().wait();
     assert!(
-        renderer.ctx.lost().is_some(),
+        renderer.context().lost().is_some(),
         "the device-lost callback ran"
     );
     let after = renderer.render(&project, &graph, &request).unwrap().image;

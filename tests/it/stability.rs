@@ -175,10 +175,7 @@ fn every_kind_stays_finite_at_the_extremes() {
                     .execute(&project, &loaded, &render_request, &plan)
                     .unwrap_or_else(|e| panic!("{what}: {e}"));
                 for out in &plan.outputs {
-                    let img = renderer
-                        .executor
-                        .read(&renderer.ctx, &plan, out.resource)
-                        .unwrap();
+                    let img = renderer.read_resource(&plan, out.resource).unwrap();
                     let bad = img.non_finite_count();
                     assert_eq!(bad, 0, "{what}: {} has {bad} NaN/Inf values", out.socket);
                 }
