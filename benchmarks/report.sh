@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
 # Assembles docs/tradeoff.md from the measurements benchmarks/styles.sh wrote to docs/bench/.
+# BENCH_DIR=folder reads the measurements there and writes both reports into it instead
+# (how `SMOKE=1 bash benchmarks/styles.sh` keeps docs/ untouched).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=docs/tradeoff.md
+bench=${BENCH_DIR:-docs/bench}
+if [[ -n "${BENCH_DIR:-}" ]]; then
+    out=$bench/tradeoff.md
+else
+    out=docs/tradeoff.md
+fi
 {
     echo "# Speed against accuracy, per quality tier"
     echo
@@ -12,7 +19,7 @@ out=docs/tradeoff.md
     echo "the \`reference\` tier by FLIP (mean and 99th percentile) and PSNR. Goals (issue 8): \`draft\`"
     echo "at least 4x faster than \`reference\` at mean FLIP <= 0.05, \`preview\` at least 2x at <= 0.02."
     echo
-    for dir in docs/bench/*/; do
+    for dir in "$bench"/*/; do
         name=$(basename "$dir")
         graph=${name%_*}
         size=${name##*_}
@@ -38,11 +45,11 @@ out=docs/tradeoff.md
 echo "wrote $out"
 
 # The cost ratios of every graph and size, for docs/performance.md.
-summary=docs/bench/summary.md
+summary=$bench/summary.md
 {
     echo "| graph | size | frame (ms) | trivial pass (ms) | frame / trivial | view scene.color / frame | memory with / without reuse |"
     echo "|---|---|---:|---:|---:|---:|---:|"
-    for dir in docs/bench/*/; do
+    for dir in "$bench"/*/; do
         name=$(basename "$dir")
         [[ -f "$dir/bench.md" ]] || continue
         frame=$(awk -F'|' '/^\| frame \(/ {gsub(/ ms| /,"",$3); print $3}' "$dir/bench.md")

@@ -3,21 +3,44 @@
 # `bash benchmarks/styles.sh` (about 15 minutes on two CPU cores with lavapipe).
 # For each style graph at 512x512 and 1920x1080: `atelier bench` (per pass, ratios, memory)
 # and `atelier bench --tradeoff` (every tier against reference: table, CSV, plot).
+# ATELIER=path uses that binary instead of building the release one. `SMOKE=1` (CI): one
+# graph at 32x32, one frame, everything written to a temporary folder (nothing under docs/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet
-atelier=./target/release/atelier
-out=docs/bench
+atelier=${ATELIER:-}
+if [[ -z "$atelier" ]]; then
+    cargo build --release --quiet
+    atelier=./target/release/atelier
+fi
+if [[ "${SMOKE:-0}" == 1 ]]; then
+    out=$(mktemp -d)
+    trap 'rm -rf "$out"' EXIT
+    graphs=${GRAPHS:-watercolor} sizes="32x32"
+else
+    out=docs/bench
+    graphs=${GRAPHS:-watercolor oil oil_kuwahara charcoal} sizes="512x512 1920x1080"
+fi
 mkdir -p "$out"
-for graph in ${GRAPHS:-watercolor oil oil_kuwahara charcoal}; do
-    for size in 512x512 1920x1080; do
+for graph in $graphs; do
+    for size in $sizes; do
         dir="$out/${graph}_$size"
         mkdir -p "$dir"
         frames=10
         [[ $size == 1920x1080 ]] && frames=3
+        [[ "${SMOKE:-0}" == 1 ]] && frames=1
         "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$frames" > "$dir/bench.md"
         "$atelier" bench "graphs/$graph.ron" --size "$size" --tradeoff --frames "$frames" -o "$dir" > /dev/null
         echo "wrote $dir"
     done
 done
-bash benchmarks/report.sh
+if [[ "${SMOKE:-0}" == 1 ]]; then
+    BENCH_DIR="$out" bash benchmarks/report.sh
+    # The report must have found the measurements: a renamed file or column shows here.
+    for graph in $graphs; do
+        grep -q "^## $graph at " "$out/tradeoff.md" || { echo "no $graph in the report" >&2; exit 1; }
+        grep -q "^| $graph | " "$out/summary.md" || { echo "no $graph in the summary" >&2; exit 1; }
+    done
+    echo "smoke ok"
+else
+    bash benchmarks/report.sh
+fi

@@ -56,6 +56,15 @@ pub struct BenchReport {
     /// `gpu timestamps` or `cpu time with a device wait per pass`.
     pub pass_timing: String,
     pub frame: Spread,
+    /// CPU time to record and submit one frame (no GPU wait), in steady state.
+    pub encode: Spread,
+    /// The timed frames submitted back to back with one wait at the end.
+    pub throughput: Throughput,
+    /// Bytes every pass reads and writes at this size, summed (`Plan::traffic`).
+    pub traffic_bytes: u64,
+    /// With `--bandwidth`: the time those bytes take at that bandwidth, and the measured
+    /// throughput frame time over it.
+    pub bandwidth_floor: Option<BandwidthFloor>,
     pub passes: Vec<PassCost>,
     pub memory_bytes: u64,
     pub memory_bytes_without_reuse: u64,
@@ -72,6 +81,22 @@ pub struct BenchReport {
     pub intermediate_ratio: Option<f64>,
 }
 
+/// Frames kept in flight: throughput, not latency.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Throughput {
+    pub frames: usize,
+    pub wall_ms: f64,
+    pub fps: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BandwidthFloor {
+    pub gigabytes_per_second: f64,
+    pub floor_ms: f64,
+    /// Throughput frame time / floor.
+    pub measured_over_floor: f64,
+}
+
 pub struct BenchOptions {
     pub width: u32,
     pub height: u32,
@@ -79,6 +104,8 @@ pub struct BenchOptions {
     pub warmup: usize,
     pub frames: usize,
     pub target: Option<SocketRef>,
+    /// Memory bandwidth (GB/s) to compute the plan's floor time with.
+    pub bandwidth_gbps: Option<f64>,
 }
 
 fn frame_times(
@@ -88,21 +115,23 @@ fn frame_times(
     request: &RenderRequest,
     warmup: usize,
     frames: usize,
-) -> Result<(Plan, Spread), String> {
+) -> Result<(Plan, Spread, Spread), String> {
     let plan = renderer
         .compile(project, graph, request)
         .map_err(|e| e.to_string())?;
     let mut samples = Vec::with_capacity(frames);
+    let mut encode = Vec::with_capacity(frames);
     for i in 0..warmup + frames {
         let t = Instant::now();
-        renderer
+        let stats = renderer
             .execute(project, graph, request, &plan)
             .map_err(|e| e.to_string())?;
         if i >= warmup {
             samples.push(t.elapsed().as_secs_f64() * 1e3);
+            encode.push(stats.encode_ms);
         }
     }
-    Ok((plan, Spread::of(samples)))
+    Ok((plan, Spread::of(samples), Spread::of(encode)))
 }
 
 /// Runs the benchmark of one graph.
@@ -120,8 +149,29 @@ pub fn bench(
         target: o.target.clone(),
         ..Default::default()
     };
-    let (plan, frame) = frame_times(renderer, project, graph, &request, o.warmup, frames)?;
+    let (plan, frame, encode) = frame_times(renderer, project, graph, &request, o.warmup, frames)?;
     let (passes, used_gpu) = pass_costs(renderer, project, graph, &request, &plan, frames)?;
+    let in_flight = renderer
+        .execute_in_flight(project, graph, &request, &plan, frames)
+        .map_err(|e| e.to_string())?;
+    let throughput = Throughput {
+        frames,
+        wall_ms: in_flight.total_ms,
+        fps: frames as f64 / (in_flight.total_ms / 1e3).max(1e-9),
+    };
+    let traffic_bytes: u64 = plan
+        .traffic()
+        .iter()
+        .map(|t| t.read_bytes + t.written_bytes)
+        .sum();
+    let bandwidth_floor = o.bandwidth_gbps.filter(|g| *g > 0.0).map(|gbps| {
+        let floor_ms = traffic_bytes as f64 / (gbps * 1e9) * 1e3;
+        BandwidthFloor {
+            gigabytes_per_second: gbps,
+            floor_ms,
+            measured_over_floor: (throughput.wall_ms / frames as f64) / floor_ms.max(1e-12),
+        }
+    });
 
     // The trivial pass: a constant colour at the same size.
     let mut trivial = Graph::new("trivial pass");
@@ -134,7 +184,7 @@ pub fn bench(
         target: Some(SocketRef::new("c", "color")),
         ..request.clone()
     };
-    let (_, trivial_pass) = frame_times(
+    let (_, trivial_pass, _) = frame_times(
         renderer,
         project,
         &trivial_graph,
@@ -167,6 +217,10 @@ pub fn bench(
         }
         .to_string(),
         frame,
+        encode,
+        throughput,
+        traffic_bytes,
+        bandwidth_floor,
         passes,
         memory_bytes: plan.memory_bytes,
         memory_bytes_without_reuse: plan.memory_bytes_without_reuse,
@@ -262,7 +316,30 @@ impl BenchReport {
             "frame (one submission, with device wait)",
             &self.frame,
         ));
+        s.push_str(&row(
+            "encode + submit on the CPU (no wait; a prepared plan)",
+            &self.encode,
+        ));
         s.push_str(&row("one trivial full-screen pass", &self.trivial_pass));
+        s.push_str(&format!(
+            "| throughput: {} frames in flight, one wait | {:.3} ms per frame ({:.1} fps) | | |\n",
+            self.throughput.frames,
+            self.throughput.wall_ms / self.throughput.frames.max(1) as f64,
+            self.throughput.fps
+        ));
+        match &self.bandwidth_floor {
+            Some(b) => s.push_str(&format!(
+                "| bandwidth floor: {:.1} MB per frame at {} GB/s | {:.4} ms (measured / floor = {:.1}) | | |\n",
+                self.traffic_bytes as f64 / 1e6,
+                b.gigabytes_per_second,
+                b.floor_ms,
+                b.measured_over_floor
+            )),
+            None => s.push_str(&format!(
+                "| memory traffic per frame (give --bandwidth GBPS for the floor) | {:.1} MB | | |\n",
+                self.traffic_bytes as f64 / 1e6
+            )),
+        }
         if let (Some(t), Some(f)) = (&self.intermediate, &self.intermediate_frame) {
             s.push_str(&row(&format!("viewing `{t}` only"), f));
         }
@@ -320,7 +397,8 @@ pub fn tradeoff(
             tier,
             ..Default::default()
         };
-        let (_, spread) = frame_times(renderer, project, graph, &request, warmup, frames.max(1))?;
+        let (_, spread, _) =
+            frame_times(renderer, project, graph, &request, warmup, frames.max(1))?;
         let r = renderer
             .render(project, graph, &request)
             .map_err(|e| e.to_string())?;

@@ -128,11 +128,35 @@ pub fn write_image(
 /// Largest image side the `image` node accepts.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
-/// Opens and decodes an image file, refusing sizes outside 1..=MAX_IMAGE_SIDE before decoding.
+/// Memory one decode may take: a [`MAX_IMAGE_SIDE`]² RGBA8 image and room for the decoder's
+/// rows (16-bit and float files of that size need two and four times more and are refused).
+pub const MAX_DECODE_BYTES: u64 =
+    (MAX_IMAGE_SIDE as u64) * (MAX_IMAGE_SIDE as u64) * 4 + (64 << 20);
+
+/// Largest magnitude a texel keeps: images are staged in half floats, where anything larger
+/// would become an infinity.
+pub const MAX_TEXEL: f64 = 65504.0;
+
+/// Opens and decodes an image file, refusing sizes outside 1..=MAX_IMAGE_SIDE before decoding
+/// and decodes that would take more than [`MAX_DECODE_BYTES`].
+/// The decoder's reason in a user's words where the crate's are about its internals.
+fn decode_reason(e: &image::ImageError) -> String {
+    let text = e.to_string();
+    if text.contains("does not contain non-deep rgb channels") {
+        "it has no R, G and B channels (a one-channel or luminance EXR); write it as RGB or RGBA"
+            .to_string()
+    } else {
+        text
+    }
+}
+
 fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
     // Checked before opening: opening a FIFO blocks, and a device reads without end.
-    crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES)
+    let size = crate::files::check_regular(path, crate::files::MAX_BINARY_BYTES)
         .map_err(|e| err(path, format!("cannot open image: {e}")))?;
+    if size == 0 {
+        return Err(err(path, "the image file is empty (0 bytes)"));
+    }
     let open = || {
         image::ImageReader::open(path)
             .map_err(|e| err(path, format!("cannot open image: {e}")))?
@@ -141,93 +165,268 @@ fn decode(path: &Path) -> Result<image::DynamicImage, ImageError> {
     };
     let (w, h) = open()?
         .into_dimensions()
-        .map_err(|e| err(path, format!("not a readable image: {e}")))?;
+        .map_err(|e| err(path, format!("not a readable image: {}", decode_reason(&e))))?;
     if w == 0 || h == 0 || w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
         return Err(err(
             path,
             format!("image is {w}x{h} px; images must be 1..={MAX_IMAGE_SIDE} px per side"),
         ));
     }
-    open()?
-        .decode()
-        .map_err(|e| err(path, format!("cannot decode image: {e}")))
+    let mut reader = open()?;
+    // The crate's default allocation limit (512 MiB) refuses 8-bit files well under the
+    // documented side limit; this one admits a 16384² RGBA8 file.
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    reader.limits(limits);
+    reader.decode().map_err(|e| match e {
+        image::ImageError::Limits(_) => err(
+            path,
+            format!(
+                "image is {w}x{h} px and needs more than {} MiB to decode (16-bit and float files take 2 and 4 times as much as 8-bit ones)",
+                MAX_DECODE_BYTES >> 20
+            ),
+        ),
+        e => err(path, format!("cannot decode image: {}", decode_reason(&e))),
+    })
+}
+
+/// sRGB-encoded value in [0, 1] to linear (IEC 61966-2-1), in f64.
+fn srgb_to_linear_f64(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The samples of a decoded file, read one texel at a time as linear RGBA in f64, so that no
+/// full-size f32 copy is made: a 12000² 8-bit PNG stays 432 MB instead of growing to 2.3 GB,
+/// twice.
+struct Texels<'a> {
+    width: u32,
+    height: u32,
+    samples: Samples<'a>,
+    /// 1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA).
+    channels: usize,
+    /// Integer files are sRGB-encoded colour for the image node; data reads keep the values.
+    linearize: bool,
+    /// 8-bit value → linear (or value / 255 for data).
+    lut: [f64; 256],
+}
+
+enum Samples<'a> {
+    U8(&'a [u8]),
+    U16(&'a [u16]),
+    F32(&'a [f32]),
+}
+
+impl<'a> Texels<'a> {
+    /// `None` for a pixel layout the crate may add later (the caller converts it first).
+    fn of(img: &'a image::DynamicImage, linearize: bool) -> Option<Texels<'a>> {
+        use image::DynamicImage as D;
+        let (samples, channels) = match img {
+            D::ImageLuma8(b) => (Samples::U8(b.as_raw()), 1),
+            D::ImageLumaA8(b) => (Samples::U8(b.as_raw()), 2),
+            D::ImageRgb8(b) => (Samples::U8(b.as_raw()), 3),
+            D::ImageRgba8(b) => (Samples::U8(b.as_raw()), 4),
+            D::ImageLuma16(b) => (Samples::U16(b.as_raw()), 1),
+            D::ImageLumaA16(b) => (Samples::U16(b.as_raw()), 2),
+            D::ImageRgb16(b) => (Samples::U16(b.as_raw()), 3),
+            D::ImageRgba16(b) => (Samples::U16(b.as_raw()), 4),
+            D::ImageRgb32F(b) => (Samples::F32(b.as_raw()), 3),
+            D::ImageRgba32F(b) => (Samples::F32(b.as_raw()), 4),
+            _ => return None,
+        };
+        let mut lut = [0.0; 256];
+        for (i, v) in lut.iter_mut().enumerate() {
+            let unit = i as f64 / 255.0;
+            *v = if linearize {
+                srgb_to_linear_f64(unit)
+            } else {
+                unit
+            };
+        }
+        Some(Texels {
+            width: img.width(),
+            height: img.height(),
+            samples,
+            channels,
+            linearize,
+            lut,
+        })
+    }
+
+    /// The first texel that is NaN or infinite (float files only): x, y, channel, value.
+    fn first_non_finite(&self) -> Option<(u32, u32, char, f32)> {
+        let Samples::F32(s) = self.samples else {
+            return None;
+        };
+        let at = s.iter().position(|v| !v.is_finite())?;
+        let texel = at / self.channels;
+        let w = self.width as usize;
+        Some((
+            (texel % w) as u32,
+            (texel / w) as u32,
+            ['R', 'G', 'B', 'A'][at % self.channels],
+            s[at],
+        ))
+    }
+
+    fn texel(&self, x: u32, y: u32) -> [f64; 4] {
+        let i = (y as usize * self.width as usize + x as usize) * self.channels;
+        // Colour channels are decoded from sRGB (integer files of the image node); alpha and
+        // float files are taken as stored.
+        let sample = |k: usize, colour: bool| -> f64 {
+            match self.samples {
+                Samples::U8(s) if colour => self.lut[usize::from(s[i + k])],
+                Samples::U8(s) => f64::from(s[i + k]) / 255.0,
+                Samples::U16(s) => {
+                    let v = f64::from(s[i + k]) / 65535.0;
+                    if colour && self.linearize {
+                        srgb_to_linear_f64(v)
+                    } else {
+                        v
+                    }
+                }
+                Samples::F32(s) => f64::from(s[i + k]),
+            }
+        };
+        match self.channels {
+            1 => {
+                let l = sample(0, true);
+                [l, l, l, 1.0]
+            }
+            2 => {
+                let l = sample(0, true);
+                [l, l, l, sample(1, false)]
+            }
+            3 => [sample(0, true), sample(1, true), sample(2, true), 1.0],
+            _ => [
+                sample(0, true),
+                sample(1, true),
+                sample(2, true),
+                sample(3, false),
+            ],
+        }
+    }
+}
+
+/// The texels of a decoded file, refusing NaN and infinities (a float file's own; integer
+/// files cannot hold them).
+fn texels_of<'a>(
+    img: &'a image::DynamicImage,
+    converted: &'a mut Option<image::DynamicImage>,
+    linearize: bool,
+    path: &Path,
+) -> Result<Texels<'a>, ImageError> {
+    let texels = match Texels::of(img, linearize) {
+        Some(t) => t,
+        None => {
+            let rgba = converted.insert(image::DynamicImage::ImageRgba32F(img.to_rgba32f()));
+            Texels::of(rgba, false)
+                .ok_or_else(|| err(path, "cannot read the image's pixel layout"))?
+        }
+    };
+    if let Some((x, y, c, v)) = texels.first_non_finite() {
+        return Err(err(
+            path,
+            format!(
+                "pixel ({x}, {y}) channel {c} is {v}; image files must hold finite values (NaN and infinities are refused)"
+            ),
+        ));
+    }
+    Ok(texels)
 }
 
 /// Reads an image at its own size with the values as stored (8- and 16-bit files map to
 /// [0, 1], float files unchanged, no colour conversion): the data of file textures such as
-/// paper height maps.
+/// paper height maps. NaN and infinities are refused; magnitudes are clamped to [`MAX_TEXEL`].
 pub fn read_data(path: &Path) -> Result<TargetImage, ImageError> {
-    let rgba = decode(path)?.to_rgba32f();
-    Ok(TargetImage {
-        width: rgba.width(),
-        height: rgba.height(),
-        data: rgba.into_raw(),
-    })
+    let img = decode(path)?;
+    let mut converted = None;
+    let texels = texels_of(&img, &mut converted, false, path)?;
+    Ok(resample(&texels, texels.width, texels.height))
 }
 
 /// Reads an image as linear RGBA f32 (8/16-bit files are taken as sRGB, EXR/HDR as linear)
-/// and resizes it to `width`×`height`.
+/// and resizes it to `width`×`height`. NaN and infinities are refused; magnitudes are clamped
+/// to [`MAX_TEXEL`].
 pub fn read_linear(path: &Path, width: u32, height: u32) -> Result<TargetImage, ImageError> {
     let img = decode(path)?;
-    let linear_source = matches!(
-        img,
-        image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
-    );
-    let mut rgba = img.to_rgba32f();
-    if !linear_source {
-        for p in rgba.pixels_mut() {
-            for c in 0..3 {
-                p.0[c] = srgb_to_linear(p.0[c]);
-            }
-        }
-    }
-    if rgba.width() != width || rgba.height() != height {
-        rgba = resize_unclamped(&rgba, width, height);
-    }
-    Ok(TargetImage {
-        width,
-        height,
-        data: rgba.into_raw(),
-    })
+    let mut converted = None;
+    let texels = texels_of(&img, &mut converted, true, path)?;
+    Ok(resample(&texels, width, height))
 }
 
-/// `imageops::resize` clamps float pixels to [0, 1], which would cut HDR colour and signed
-/// control values. Its triangle filter is linear with non-negative weights summing to one, so
-/// mapping each channel's range onto [0, 1] first and back afterwards is exact and clamps
-/// nothing.
-fn resize_unclamped(image: &image::Rgba32FImage, width: u32, height: u32) -> image::Rgba32FImage {
-    let mut lo = [f32::INFINITY; 4];
-    let mut hi = [f32::NEG_INFINITY; 4];
-    for p in image.pixels() {
-        for c in 0..4 {
-            if p.0[c].is_finite() {
-                lo[c] = lo[c].min(p.0[c]);
-                hi[c] = hi[c].max(p.0[c]);
+/// For each destination pixel along one axis: the first source pixel and the normalised
+/// weights of a tent filter centred on the destination pixel's centre, one destination pixel
+/// wide each side when shrinking (every source pixel contributes) and one source pixel wide
+/// when enlarging (bilinear). At equal sizes the weights are exactly 1 on the same pixel.
+fn tent_taps(src: u32, dst: u32) -> Vec<(u32, Vec<f64>)> {
+    let ratio = f64::from(src) / f64::from(dst);
+    let reach = ratio.max(1.0);
+    (0..dst)
+        .map(|o| {
+            let centre = (f64::from(o) + 0.5) * ratio;
+            let first = ((centre - reach).floor().max(0.0) as u32).min(src - 1);
+            let end = ((centre + reach).ceil() as u32).clamp(first + 1, src);
+            let mut weights: Vec<f64> = (first..end)
+                .map(|i| (1.0 - ((f64::from(i) + 0.5 - centre) / reach).abs()).max(0.0))
+                .collect();
+            let sum: f64 = weights.iter().sum();
+            if sum > 0.0 {
+                weights.iter_mut().for_each(|w| *w /= sum);
+            } else {
+                weights = vec![1.0];
+                return (((centre as u32).min(src - 1)), weights);
             }
+            (first, weights)
+        })
+        .collect()
+}
+
+/// Resamples to `width`×`height` (horizontal pass into a `width` × source-height f32 buffer,
+/// then vertical), summing in f64: non-negative weights that sum to one keep every result between
+/// the source's extremes, so ±3e38 cannot overflow. Results are clamped to ±[`MAX_TEXEL`].
+fn resample(texels: &Texels, width: u32, height: u32) -> TargetImage {
+    let taps_x = tent_taps(texels.width, width);
+    let taps_y = tent_taps(texels.height, height);
+    let w = width as usize;
+    let mut rows = vec![[0.0f32; 4]; w * texels.height as usize];
+    for y in 0..texels.height {
+        let row = &mut rows[y as usize * w..(y as usize + 1) * w];
+        for (out, (first, weights)) in row.iter_mut().zip(&taps_x) {
+            let mut acc = [0.0f64; 4];
+            for (k, wt) in weights.iter().enumerate() {
+                let t = texels.texel(first + k as u32, y);
+                for c in 0..4 {
+                    acc[c] += wt * t[c];
+                }
+            }
+            // An average of f32 samples: within f32 range.
+            *out = acc.map(|v| v as f32);
         }
     }
-    let span: Vec<f32> = (0..4)
-        .map(|c| if hi[c] > lo[c] { hi[c] - lo[c] } else { 1.0 })
-        .collect();
-    let lo: Vec<f32> = lo
-        .iter()
-        .map(|l| if l.is_finite() { *l } else { 0.0 })
-        .collect();
-    let mut unit = image.clone();
-    for p in unit.pixels_mut() {
-        for c in 0..4 {
-            let v = if p.0[c].is_finite() { p.0[c] } else { lo[c] };
-            p.0[c] = ((v - lo[c]) / span[c]).clamp(0.0, 1.0);
+    let mut data = Vec::with_capacity(w * height as usize * 4);
+    for (first, weights) in &taps_y {
+        for x in 0..w {
+            let mut acc = [0.0f64; 4];
+            for (k, wt) in weights.iter().enumerate() {
+                let t = rows[(*first as usize + k) * w + x];
+                for c in 0..4 {
+                    acc[c] += wt * f64::from(t[c]);
+                }
+            }
+            data.extend(acc.map(|v| v.clamp(-MAX_TEXEL, MAX_TEXEL) as f32));
         }
     }
-    let mut out =
-        image::imageops::resize(&unit, width, height, image::imageops::FilterType::Triangle);
-    for p in out.pixels_mut() {
-        for c in 0..4 {
-            p.0[c] = p.0[c] * span[c] + lo[c];
-        }
+    TargetImage {
+        width,
+        height,
+        data,
     }
-    out
 }
 
 /// One render target for a multi-layer EXR: its `node.socket` name, type and pixels.

@@ -1,6 +1,28 @@
 fn main() -> std::process::ExitCode {
     quiet_mesa_runtime_dir();
+    clean_up_on_interrupt();
     atelier::cli::main()
+}
+
+/// On SIGINT or SIGTERM, removes the temporary files of writes in progress, then exits as the
+/// signal would have (130 or 143): an interrupted render leaves the previous image as it was
+/// and no `.NAME.tmp-PID` beside it. The handler is a thread woken by the signal, so it may
+/// take the lock of the registry of temporary files.
+fn clean_up_on_interrupt() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+            // Without the handler an interrupt still stops the process, as before.
+            return;
+        };
+        std::thread::spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                atelier::files::remove_temporary_files();
+                std::process::exit(128 + signal);
+            }
+        });
+    }
 }
 
 /// Mesa's Vulkan drivers (lavapipe among them) print "XDG_RUNTIME_DIR is invalid or not set"

@@ -50,6 +50,13 @@ pub enum PresetError {
         col: usize,
         code: ron::Error,
     },
+    /// A value that no shader could read: not finite as the 32-bit float it becomes.
+    #[error("{}: value {value} of `{name}` is not a finite 32-bit number", .path.display())]
+    NotFinite {
+        path: PathBuf,
+        name: String,
+        value: ParamValue,
+    },
     /// `known`: the presets the project ships, to choose from.
     #[error(
         "preset `{name}` not found ({} does not exist); shipped presets: {}",
@@ -83,12 +90,29 @@ pub fn load(path: &Path) -> Result<Preset, PresetError> {
         path: path.to_path_buf(),
         source,
     })?;
-    ron::from_str(&text).map_err(|e| PresetError::Malformed {
+    let preset: Preset = ron::from_str(&text).map_err(|e| PresetError::Malformed {
         path: path.to_path_buf(),
         line: e.span.start.line,
         col: e.span.start.col,
         code: e.code,
-    })
+    })?;
+    // Ranges and types depend on the graph and are checked when it compiles; finiteness is
+    // the preset's own, so the error can name the preset file.
+    for (name, value) in &preset.values {
+        let numbers: &[f64] = match value {
+            ParamValue::Number(x) => std::slice::from_ref(x),
+            ParamValue::Vector(xs) => xs,
+            _ => &[],
+        };
+        if numbers.iter().any(|x| !(*x as f32).is_finite()) {
+            return Err(PresetError::NotFinite {
+                path: path.to_path_buf(),
+                name: name.clone(),
+                value: value.clone(),
+            });
+        }
+    }
+    Ok(preset)
 }
 
 /// A preset by name (`assets/presets/NAME.ron` of the project) or by path (anything ending in

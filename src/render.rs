@@ -41,26 +41,26 @@ pub enum RenderError {
     ImagePath {
         graph: String,
         node: String,
-        source: crate::files::PathError,
+        source: Box<crate::files::PathError>,
     },
     #[error("node `{node}`: {source}")]
     Image {
         node: String,
-        source: crate::image_io::ImageError,
+        source: Box<crate::image_io::ImageError>,
     },
     #[error("{graph}: node `{node}`: parameter `{param}`: {source}")]
     FileTexturePath {
         graph: String,
         node: String,
         param: String,
-        source: crate::files::PathError,
+        source: Box<crate::files::PathError>,
     },
     #[error("{graph}: node `{node}`: parameter `{param}`: {source}")]
     FileTexture {
         graph: String,
         node: String,
         param: String,
-        source: crate::image_io::ImageError,
+        source: Box<crate::image_io::ImageError>,
     },
 }
 
@@ -608,7 +608,7 @@ impl Renderer {
                 RenderError::ImagePath {
                     graph: graph.path.display().to_string(),
                     node: pass.node.clone(),
-                    source,
+                    source: Box::new(source),
                 }
             })?;
             let key = (path.clone(), res.width, res.height);
@@ -619,7 +619,7 @@ impl Renderer {
                 let img = crate::image_io::read_linear(&path, res.width, res.height).map_err(
                     |source| RenderError::Image {
                         node: pass.node.clone(),
-                        source,
+                        source: Box::new(source),
                     },
                 )?;
                 self.images.insert(key.clone(), (stamp, img));
@@ -664,7 +664,7 @@ impl Renderer {
                         graph: graph.path.display().to_string(),
                         node: pass.node.clone(),
                         param: param.clone(),
-                        source,
+                        source: Box::new(source),
                     },
                 )?;
                 let key = (path.clone(), 0, 0);
@@ -676,7 +676,7 @@ impl Renderer {
                             graph: graph.path.display().to_string(),
                             node: pass.node.clone(),
                             param: param.clone(),
-                            source,
+                            source: Box::new(source),
                         }
                     })?;
                     self.images.insert(key.clone(), (stamp, img));
@@ -695,6 +695,33 @@ impl Renderer {
         graph: &LoadedGraph,
         request: &RenderRequest,
         plan: &mut Plan,
+    ) -> Result<FrameStats, RenderError> {
+        self.execute_frames(project, graph, request, plan, 1)
+    }
+
+    /// Throughput: `frames` frames of the plan recorded and submitted back to back, with one
+    /// wait at the end, so the GPU always has work queued. The stats' `total_ms` is the wall
+    /// time of all of them (frames per second = frames / total); their `encode_ms` the CPU
+    /// time of the last one's recording.
+    pub fn execute_in_flight(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+        plan: &Plan,
+        frames: usize,
+    ) -> Result<FrameStats, RenderError> {
+        let mut resolved = plan.clone();
+        self.execute_frames(project, graph, request, &mut resolved, frames.max(1))
+    }
+
+    fn execute_frames(
+        &mut self,
+        project: &Project,
+        graph: &LoadedGraph,
+        request: &RenderRequest,
+        plan: &mut Plan,
+        frames: usize,
     ) -> Result<FrameStats, RenderError> {
         self.recover_if_lost()?;
         let scene_key = self.load_scene_of(graph, request, plan)?;
@@ -733,9 +760,13 @@ impl Renderer {
         }
         self.executor
             .prepare(&self.ctx, &project.registry, plan, &mut inputs)?;
-        let stats = self
-            .executor
-            .run(&self.ctx, plan, &mut inputs, request.timing)?;
+        let stats = if frames > 1 {
+            self.executor
+                .run_in_flight(&self.ctx, plan, &mut inputs, frames)?
+        } else {
+            self.executor
+                .run(&self.ctx, plan, &mut inputs, request.timing)?
+        };
         Ok(stats)
     }
 }

@@ -56,6 +56,15 @@ pub struct Case {
     pub reference: String,
 }
 
+/// Whether `name` is one normal path component: `--report DIR` writes into `DIR/name/`, and
+/// `..` would put a case's images in DIR's parent.
+pub(super) fn is_folder_name(name: &str) -> bool {
+    let mut components = Path::new(name).components();
+    matches!(components.next(), Some(std::path::Component::Normal(_)))
+        && components.next().is_none()
+        && !name.contains(['/', '\\'])
+}
+
 /// Reads a manifest and checks its cases on their own.
 pub fn load_manifest(path: &Path) -> Result<Manifest, String> {
     let text = crate::files::read_to_string(path)
@@ -80,9 +89,9 @@ pub fn load_manifest(path: &Path) -> Result<Manifest, String> {
                 case.name
             ));
         }
-        if case.name.is_empty() || case.name.contains(['/', '\\']) {
+        if !is_folder_name(&case.name) {
             return Err(format!(
-                "{}: case name `{}` must be non-empty and contain no path separator",
+                "{}: case name `{}` must be a plain folder name (not empty, `.` or `..`, no path separator): `--report` writes its images into a folder of that name",
                 path.display(),
                 case.name
             ));

@@ -136,14 +136,15 @@ fn prepare_case(
 fn case_inputs(case: &Case, folder: &Path) -> Result<CaseInputs, Vec<String>> {
     let mut problems = Vec::new();
     let graph = folder.join(&case.graph);
-    if !graph.is_file() {
-        problems.push(format!("graph {} does not exist", graph.display()));
+    // A folder or FIFO is named as what it is, not as missing.
+    if let Some(why) = crate::files::not_a_regular_file(&graph) {
+        problems.push(format!("graph {} {why}", graph.display()));
     }
     let scene = case.scene.as_ref().map(|s| folder.join(s));
     if let Some(s) = &scene
-        && !s.is_file()
+        && let Some(why) = crate::files::not_a_regular_file(s)
     {
-        problems.push(format!("scene {} does not exist", s.display()));
+        problems.push(format!("scene {} {why}", s.display()));
     }
     let mut exposed = BTreeMap::new();
     if let Some(p) = &case.preset {

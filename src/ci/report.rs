@@ -54,6 +54,14 @@ pub fn write_report(
 /// Replaces the images of a case in `dir/NAME/` with those of this run (none when it passed)
 /// and gives the summary's link to them (empty without images).
 fn write_case_images(dir: &Path, r: &CaseResult) -> Result<String, String> {
+    // The manifest refuses such names; a result built by other means must not write outside.
+    if !super::manifest::is_folder_name(&r.name) {
+        return Err(format!(
+            "case name `{}` is not a plain folder name; its images would be written outside {}",
+            r.name,
+            dir.display()
+        ));
+    }
     let case_dir = dir.join(&r.name);
     // Images of an earlier run go first: a case keeps only what this run found.
     for f in CASE_IMAGES {

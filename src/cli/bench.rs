@@ -32,12 +32,26 @@ pub struct BenchArgs {
     /// Print JSON instead of Markdown.
     #[arg(long)]
     json: bool,
+    /// Memory bandwidth of the GPU in GB/s (e.g. 3350 for an H100): prints the plan's floor
+    /// time (its bytes read and written at that bandwidth) and measured / floor.
+    #[arg(long, value_name = "GBPS", value_parser = parse_bandwidth)]
+    bandwidth: Option<f64>,
+}
+
+fn parse_bandwidth(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(b) if b.is_finite() && b > 0.0 && b <= 1e6 => Ok(b),
+        _ => Err(format!(
+            "`{text}`: give the GPU's memory bandwidth in GB/s, a number above 0 and at most 1000000"
+        )),
+    }
 }
 
 pub(super) fn run(project: Option<&Path>, args: &BenchArgs) -> anyhow::Result<ExitCode> {
     if args.frames == 0 || args.frames > 100_000 || args.warmup > 100_000 {
         bail!("--frames must be 1..=100000 and --warmup at most 100000");
     }
+
     let project = open_project(project, &args.graph).map_err(anyhow::Error::msg)?;
     let loaded = load(&project, &args.graph).map_err(anyhow::Error::msg)?;
     let mut renderer = Renderer::new_headless()?;
@@ -63,6 +77,7 @@ fn measure(
         warmup: args.warmup,
         frames: args.frames,
         target: args.target.clone(),
+        bandwidth_gbps: args.bandwidth,
     };
     let report =
         crate::bench::bench(renderer, project, loaded, &options).map_err(anyhow::Error::msg)?;

@@ -25,37 +25,20 @@ pub struct CheckArgs {
 pub(super) fn run(project: Option<&Path>, args: &CheckArgs) -> anyhow::Result<ExitCode> {
     let mut failures = Vec::new();
     let mut kinds = KindProblems::default();
+    let mut projects = Projects::default();
     let mut graphs_ok = 0usize;
     for path in &args.graphs {
-        let project = match open_project(project, path) {
+        let project = match projects.of(project, path) {
             Ok(p) => p,
             Err(e) => {
                 failures.push(e);
                 continue;
             }
         };
-        kinds.note(&project);
-        let loaded = match load(&project, path) {
-            Ok(g) => g,
-            Err(e) => {
-                failures.push(e);
-                continue;
-            }
-        };
-        let request = compile::Request {
-            tier: args.frame.quality,
-            width: args.frame.size.0,
-            height: args.frame.size.1,
-            ..Default::default()
-        };
-        match compile::compile(&loaded.graph, &project.registry, &request) {
-            Ok(mut plan) => {
-                // Distances that follow the scene, as the graph's own camera sees it.
-                crate::render::resolve_scene_on_cpu(&loaded, None, 0.0, &mut plan);
-                print_plan(args, path, &loaded, &plan)?;
-                graphs_ok += 1;
-            }
-            Err(errors) => failures.push(format!("{}: {errors}", path.display())),
+        kinds.note(project);
+        match check_graph(args, project, path) {
+            Ok(()) => graphs_ok += 1,
+            Err(e) => failures.push(e),
         }
     }
     if failures.is_empty() && kinds.problems.is_empty() {
@@ -65,6 +48,58 @@ pub(super) fn run(project: Option<&Path>, args: &CheckArgs) -> anyhow::Result<Ex
     failures.extend(kinds.problems);
     failures.push(summary);
     Err(anyhow::Error::msg(failures.join("\n")))
+}
+
+/// The projects opened so far, each once: loading a project's kinds validates every shader,
+/// and opening it again for each graph argument made 1000 graphs take a minute.
+#[derive(Default)]
+struct Projects {
+    opened: Vec<Project>,
+}
+
+impl Projects {
+    /// The project `--project` names, else the one found above `graph`.
+    fn of(&mut self, explicit: Option<&Path>, graph: &Path) -> Result<&Project, String> {
+        let root = match explicit {
+            Some(p) => p.to_path_buf(),
+            None => Project::find_root(graph).map_err(|e| e.to_string())?,
+        };
+        let at = match self.opened.iter().position(|p| p.root == root) {
+            Some(i) => i,
+            None => {
+                self.opened.push(open_project(Some(&root), graph)?);
+                self.opened.len() - 1
+            }
+        };
+        Ok(&self.opened[at])
+    }
+}
+
+/// Loads, compiles and prints one graph; a scene its passes draw must load too, since
+/// `render` would fail on it.
+fn check_graph(args: &CheckArgs, project: &Project, path: &Path) -> Result<(), String> {
+    let loaded = load(project, path)?;
+    let request = compile::Request {
+        tier: args.frame.quality,
+        width: args.frame.size.0,
+        height: args.frame.size.1,
+        ..Default::default()
+    };
+    let mut plan = compile::compile(&loaded.graph, &project.registry, &request)
+        .map_err(|errors| format!("{}: {errors}", path.display()))?;
+    // Distances that follow the scene, as the graph's own camera sees it.
+    crate::render::resolve_scene_on_cpu(&loaded, None, 0.0, &mut plan);
+    let variant = scene_variant(&loaded, &plan);
+    // The plan is printed either way (`--plan` shows `scene variant: unknown (why)`); a
+    // scene that cannot be read then fails the check, on stderr.
+    let shown = variant
+        .as_ref()
+        .map(|v| v.clone().unwrap_or_else(|e| format!("unknown ({e})")));
+    print_plan(args, path, shown.as_deref(), &plan).map_err(|e| e.to_string())?;
+    match variant {
+        Some(Err(e)) => Err(format!("{}: {e}", path.display())),
+        _ => Ok(()),
+    }
 }
 
 /// Problems of the projects' node kinds, reported after the graphs' own. Every shader of a
@@ -121,10 +156,9 @@ impl KindProblems {
 fn print_plan(
     args: &CheckArgs,
     path: &Path,
-    loaded: &LoadedGraph,
+    variant: Option<&str>,
     plan: &Plan,
 ) -> anyhow::Result<()> {
-    let variant = scene_variant(loaded, plan);
     if args.json {
         let mut value = serde_json::to_value(plan)?;
         if let Some(obj) = value.as_object_mut() {
@@ -132,7 +166,7 @@ fn print_plan(
                 "graph".to_string(),
                 serde_json::json!(path.display().to_string()),
             );
-            if let Some(v) = &variant {
+            if let Some(v) = variant {
                 obj.insert("scene_variant".to_string(), serde_json::json!(v));
             }
         }
@@ -140,7 +174,7 @@ fn print_plan(
     } else if args.plan {
         println!("{}:", path.display());
         print!("{}", plan.describe());
-        if let Some(v) = &variant {
+        if let Some(v) = variant {
             println!("scene variant: {v}");
         }
     } else {
@@ -156,8 +190,9 @@ fn print_plan(
 }
 
 /// The scene shader variant a plan's scene passes would run (read from the graph's scene file
-/// on the CPU): its feature key, or why the scene cannot be read. `None` without scene passes.
-fn scene_variant(graph: &LoadedGraph, plan: &Plan) -> Option<String> {
+/// on the CPU): its feature key, or why the scene cannot be read, which fails the check.
+/// `None` without scene passes (or without a scene file).
+fn scene_variant(graph: &LoadedGraph, plan: &Plan) -> Option<Result<String, String>> {
     if !plan
         .passes
         .iter()
@@ -166,8 +201,9 @@ fn scene_variant(graph: &LoadedGraph, plan: &Plan) -> Option<String> {
         return None;
     }
     let path = graph.scene_path()?;
-    Some(match crate::scene::load(&path) {
-        Ok(scene) => crate::scene::variant::SceneFeatures::of(&scene).key(),
-        Err(e) => format!("unknown ({e})"),
-    })
+    Some(
+        crate::scene::load(&path)
+            .map(|scene| crate::scene::variant::SceneFeatures::of(&scene).key())
+            .map_err(|e| e.to_string()),
+    )
 }

@@ -145,8 +145,17 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("`{text}` is not a size; use WxH, e.g. 1280x720"))?;
     let parse = |s: &str| {
-        s.trim().parse::<u32>().map_err(|_| {
-            format!("`{text}` is not a size; use WxH with whole numbers, e.g. 1280x720")
+        let s = s.trim();
+        s.parse::<u32>().map_err(|_| {
+            // All digits yet no u32: a whole number, only too large for any side.
+            if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
+                format!(
+                    "size `{text}`: {s} is too large; each side must be 1..={}",
+                    compile::MAX_SIZE
+                )
+            } else {
+                format!("`{text}` is not a size; use WxH with whole numbers, e.g. 1280x720")
+            }
         })
     };
     let (w, h) = (parse(w)?, parse(h)?);
@@ -183,10 +192,10 @@ fn registry_notes(project: &Project) -> String {
     s
 }
 
-/// Loads a graph of the project; a missing file is named as such.
+/// Loads a graph of the project; a missing file, a folder or a FIFO is named as what it is.
 fn load(project: &Project, path: &Path) -> Result<LoadedGraph, String> {
-    if !path.exists() {
-        return Err(format!("{}: graph file does not exist", path.display()));
+    if let Some(why) = crate::files::not_a_regular_file(path) {
+        return Err(format!("{}: graph file {why}", path.display()));
     }
     project.load_graph(path).map_err(|e| e.to_string())
 }

@@ -53,7 +53,9 @@ pub enum CompileError {
         first: String,
         second: String,
     },
-    #[error("cycle in the graph: {}", nodes.join(" → "))]
+    /// `nodes` is the closed walk `a, b, …, a`, whole (the editor marks every node of it);
+    /// the message names only the first few.
+    #[error("cycle in the graph: {}", cycle_text(nodes))]
     Cycle { nodes: Vec<String> },
     #[error("node `{node}`: required input `{input}` of kind `{kind}` is not connected")]
     MissingInput {
@@ -78,6 +80,21 @@ pub enum CompileError {
         super::MAX_SIZE
     )]
     Size { width: u32, height: u32 },
+}
+
+/// Nodes of a cycle named in its message; a longer cycle is cut after them, with its length.
+const CYCLE_NODES_SHOWN: usize = 8;
+
+/// `a → b → c → a`, or for a long cycle `a → b → … → h → … → a (a cycle of N nodes)`: a
+/// 10^5-node cycle named in full made a message of a megabyte.
+fn cycle_text(nodes: &[String]) -> String {
+    // The walk repeats its first node at the end.
+    let distinct = nodes.len().saturating_sub(1);
+    if distinct <= CYCLE_NODES_SHOWN {
+        return nodes.join(" → ");
+    }
+    let first = nodes[..CYCLE_NODES_SHOWN].join(" → ");
+    format!("{first} → … → {} (a cycle of {distinct} nodes)", nodes[0])
 }
 
 /// All errors found in one compile, in graph order.
@@ -121,5 +138,38 @@ impl CompileError {
                 None
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cycle(n: usize) -> CompileError {
+        let mut nodes: Vec<String> = (1..=n).map(|i| format!("n{i}")).collect();
+        nodes.push("n1".to_string());
+        CompileError::Cycle { nodes }
+    }
+
+    #[test]
+    fn a_short_cycle_is_named_in_full() {
+        assert_eq!(
+            cycle(3).to_string(),
+            "cycle in the graph: n1 → n2 → n3 → n1"
+        );
+        assert_eq!(
+            cycle(8).to_string(),
+            "cycle in the graph: n1 → n2 → n3 → n4 → n5 → n6 → n7 → n8 → n1"
+        );
+    }
+
+    #[test]
+    fn a_long_cycle_names_its_first_nodes_and_its_length() {
+        let message = cycle(100_000).to_string();
+        assert_eq!(
+            message,
+            "cycle in the graph: n1 → n2 → n3 → n4 → n5 → n6 → n7 → n8 → … → n1 (a cycle of 100000 nodes)"
+        );
+        assert_eq!(cycle(100_000).node(), Some("n1"));
     }
 }

@@ -22,8 +22,8 @@ pub use crate::registry::{Condition, Tier};
 pub use emit::uniform_bytes;
 pub use errors::{CompileError, CompileErrors};
 pub use plan::{
-    Elided, MaterialOverride, PassOp, PassRead, PassWrite, Plan, PlanOutput, PlanPass, Resource,
-    SceneRelative, Slot,
+    Elided, MaterialOverride, PassOp, PassRead, PassTraffic, PassWrite, Plan, PlanOutput, PlanPass,
+    Resource, SceneRelative, Slot,
 };
 
 use crate::graph::{Graph, ParamValue, SocketRef};

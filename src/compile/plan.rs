@@ -161,7 +161,44 @@ pub struct Plan {
     pub material_overrides: Vec<MaterialOverride>,
 }
 
+/// Bytes a pass moves through memory at the plan's size: every texel of every target it reads
+/// and writes, once (the floor a bandwidth-bound GPU cannot beat; filters that read a texel
+/// many times hit the cache, and the scene pass's geometry is left out).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PassTraffic {
+    pub pass: String,
+    pub read_bytes: u64,
+    pub written_bytes: u64,
+}
+
 impl Plan {
+    /// The memory traffic of every pass (see [`PassTraffic`]).
+    pub fn traffic(&self) -> Vec<PassTraffic> {
+        let bytes = |r: usize| self.resources.get(r).map_or(0, Resource::bytes);
+        self.passes
+            .iter()
+            .map(|p| {
+                let mut read: u64 = p.reads.iter().filter_map(|r| r.resource).map(bytes).sum();
+                let mut written: u64 = p.writes.iter().map(|w| bytes(w.resource)).sum();
+                match &p.op {
+                    // The depth buffer is written and tested against.
+                    PassOp::Scene { zbuffer, .. } => {
+                        read += bytes(*zbuffer);
+                        written += bytes(*zbuffer);
+                    }
+                    // A copy reads what it writes.
+                    PassOp::Image => read += written,
+                    PassOp::Shader { .. } => {}
+                }
+                PassTraffic {
+                    pass: p.label(),
+                    read_bytes: read,
+                    written_bytes: written,
+                }
+            })
+            .collect()
+    }
+
     /// Pools the resources into slots (`super::slots`) and sums the memory figures.
     pub(super) fn assign_slots(&mut self) {
         self.slots = super::slots::assign(&mut self.resources, self.passes.len());

@@ -122,10 +122,16 @@ pub(super) fn exposed(
     errors: &mut Vec<CompileError>,
 ) {
     for (name, exposed) in &graph.exposed {
-        let value = request.exposed.get(name).unwrap_or(&exposed.default);
+        // The default is checked even when the request replaces it: the editor shows it, and a
+        // graph must not carry a value no render could use.
+        let mut values = vec![("the default", &exposed.default)];
+        if let Some(v) = request.exposed.get(name) {
+            values.push(("as requested", v));
+        }
         let mut targets = vec![(exposed.node.as_str(), exposed.param.as_str())];
         for extra in &exposed.also {
-            match extra.split_once('.') {
+            // The last dot, as links split `node.socket`: a node id may hold dots.
+            match extra.rsplit_once('.') {
                 Some((node, param)) if !node.is_empty() && !param.is_empty() => {
                     targets.push((node, param))
                 }
@@ -154,15 +160,19 @@ pub(super) fn exposed(
                         info.kind.desc.name
                     ),
                 }),
-                Some(p) => match crate::registry::validate_param(p, value) {
-                    Ok(()) => {
-                        info.params.insert(param.to_string(), value.clone());
+                Some(p) => {
+                    for (source, value) in &values {
+                        match crate::registry::validate_param(p, value) {
+                            Ok(()) => {
+                                info.params.insert(param.to_string(), (*value).clone());
+                            }
+                            Err(why) => errors.push(CompileError::Exposed {
+                                name: name.clone(),
+                                why: format!("{why} ({source}, for `{node}.{param}`)"),
+                            }),
+                        }
                     }
-                    Err(why) => errors.push(CompileError::Exposed {
-                        name: name.clone(),
-                        why: why.to_string(),
-                    }),
-                },
+                }
             }
         }
     }
@@ -176,8 +186,9 @@ pub(super) fn exposed(
     }
 }
 
-/// The tier's parameter overrides, then bypass: a muted node, or one whose identity condition
-/// holds on its final values, passes its inputs through.
+/// The tier's parameter overrides, subnormal values flushed to zero (as the GPU reads them),
+/// then bypass: a muted node, or one whose identity condition holds on its final values,
+/// passes its inputs through.
 pub(super) fn tiers_and_bypass(graph: &Graph, tier: Tier, resolved: &mut Resolved) {
     for (info, node) in resolved.nodes.iter_mut().zip(graph.nodes.values()) {
         let Some(info) = info.as_mut() else { continue };
@@ -185,6 +196,9 @@ pub(super) fn tiers_and_bypass(graph: &Graph, tier: Tier, resolved: &mut Resolve
             for (k, v) in &o.params {
                 info.params.insert(k.clone(), v.clone());
             }
+        }
+        for v in info.params.values_mut() {
+            *v = v.flushed();
         }
         if node.muted {
             info.bypass_reason = Some("muted".to_string());

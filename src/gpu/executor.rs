@@ -37,6 +37,9 @@ pub struct FrameStats {
     pub passes: Vec<PassTiming>,
     /// Wall-clock time of the whole frame including the final wait.
     pub total_ms: f64,
+    /// CPU time to record the frame's commands and submit them (no waiting): what a GPU
+    /// faster than the CPU would wait on.
+    pub encode_ms: f64,
 }
 
 /// A colour target of the scene pass: its view, format and clear value.
@@ -174,9 +177,14 @@ impl Executor {
         }
         let _ = ctx.take_uncaptured();
         let (result, scope_err) = super::pipelines::scoped(ctx, || {
-            self.pool.prepare(&ctx.device, &plan.slots);
+            self.pool
+                .prepare(&ctx.device, &plan.slots)
+                .map_err(|f| GpuError::Validation(super::pool::describe_slot_failure(plan, &f)))?;
             self.prepare_inside_scope(ctx, registry, plan, inputs)
         });
+        if result.is_err() {
+            self.prepared = None;
+        }
         result?;
         if let Some(e) = scope_err {
             self.prepared = None;
@@ -389,6 +397,33 @@ impl Executor {
         Ok(stats)
     }
 
+    /// `frames` frames of the prepared plan recorded and submitted back to back, then one
+    /// wait: the GPU's throughput rather than one frame's latency. Returns the last frame's
+    /// stats with `total_ms` the wall time of all of them.
+    pub fn run_in_flight(
+        &mut self,
+        ctx: &Context,
+        plan: &Plan,
+        inputs: &mut FrameInputs,
+        frames: usize,
+    ) -> Result<FrameStats, GpuError> {
+        let start = Instant::now();
+        let (result, scope_err) = super::pipelines::scoped(ctx, || {
+            let mut last = FrameStats::default();
+            for _ in 0..frames {
+                last = self.record_and_submit(ctx, plan, inputs, Timing::Off)?;
+            }
+            Ok::<FrameStats, GpuError>(last)
+        });
+        let mut stats = result?;
+        if let Some(e) = scope_err {
+            return Err(GpuError::Validation(e));
+        }
+        ctx.wait()?;
+        stats.total_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(stats)
+    }
+
     /// Records the prepared passes into one encoder (one per pass when timing on the CPU) and
     /// submits: the CPU cost a fast GPU waits on.
     pub fn record_and_submit(
@@ -406,6 +441,7 @@ impl Executor {
                 ));
             }
         };
+        let encode_start = Instant::now();
         let gpu_timing = timing == Timing::Gpu && ctx.timestamps && !plan.passes.is_empty();
         let cpu_timing = timing == Timing::Cpu || (timing == Timing::Gpu && !gpu_timing);
         let query = gpu_timing.then(|| {
@@ -483,6 +519,7 @@ impl Executor {
             .as_ref()
             .map(|q| resolve_timestamps(ctx, &mut encoder, q, plan.passes.len()));
         ctx.queue.submit([encoder.finish()]);
+        stats.encode_ms = encode_start.elapsed().as_secs_f64() * 1e3;
         if let Some(read) = resolve {
             read_timestamps(ctx, &read, plan, &mut stats)?;
         }

@@ -1,8 +1,50 @@
 //! Textures for a plan's pooled slots, kept across frames while the descriptions match.
 
 use super::context::texture_format;
-use crate::compile::Slot;
+use crate::compile::{Plan, Slot};
 use crate::registry::TargetFormat;
+
+/// A pooled texture wgpu could not create (out of memory, or a limit), with wgpu's words.
+#[derive(Debug)]
+pub struct SlotFailure {
+    pub slot: usize,
+    pub why: String,
+}
+
+/// What a user can act on when slot `failure.slot` of `plan` cannot be created: the targets
+/// that live in it, its size and format, and what the whole plan asks for. wgpu's own message
+/// names only the texture's label (`atelier slot N`), which means nothing outside the pool.
+pub fn describe_slot_failure(plan: &Plan, failure: &SlotFailure) -> String {
+    let residents: Vec<String> = plan
+        .resources
+        .iter()
+        .filter(|r| r.slot == failure.slot)
+        .map(|r| format!("`{}`", r.name))
+        .collect();
+    let holding = if residents.is_empty() {
+        "no named target".to_string()
+    } else {
+        residents.join(", ")
+    };
+    let (size, format, bytes) = match plan.slots.get(failure.slot) {
+        Some(s) => (
+            format!("{}x{}", s.width, s.height),
+            format!("{:?}", s.format),
+            s.bytes,
+        ),
+        None => ("unknown size".to_string(), "unknown format".to_string(), 0),
+    };
+    format!(
+        "cannot create the texture of {holding} ({size} {format}, {bytes} bytes; pooled slot {}): \
+         the plan's targets need {} bytes in all at {}x{}; render smaller (--size) or with less \
+         precision (--quality draft) ({})",
+        failure.slot,
+        plan.memory_bytes,
+        plan.width,
+        plan.height,
+        failure.why.trim()
+    )
+}
 
 pub struct PooledTexture {
     pub desc: Slot,
@@ -52,23 +94,37 @@ pub fn create_texture(device: &wgpu::Device, desc: &Slot, label: &str) -> Pooled
 }
 
 impl TexturePool {
-    /// Makes slot `i` of the plan available as texture `i`, reusing what matches.
-    pub fn prepare(&mut self, device: &wgpu::Device, slots: &[Slot]) {
+    /// Makes slot `i` of the plan available as texture `i`, reusing what matches. Each texture
+    /// is created in its own error scopes, so a failure names its slot (an out-of-memory error
+    /// otherwise surfaces later as "label is invalid" from the first view or bind group).
+    pub fn prepare(&mut self, device: &wgpu::Device, slots: &[Slot]) -> Result<(), SlotFailure> {
         self.textures.truncate(slots.len());
         for (i, slot) in slots.iter().enumerate() {
-            let label = format!("atelier slot {i}");
-            match self.textures.get(i) {
-                Some(t) if t.desc == *slot => {}
-                Some(_) => {
-                    self.textures[i] = create_texture(device, slot, &label);
-                    self.generation += 1;
-                }
-                None => {
-                    self.textures.push(create_texture(device, slot, &label));
-                    self.generation += 1;
-                }
+            if self.textures.get(i).is_some_and(|t| t.desc == *slot) {
+                continue;
             }
+            let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+            let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let texture = create_texture(device, slot, &format!("atelier slot {i}"));
+            let invalid = pollster::block_on(validation.pop());
+            let out_of_memory = pollster::block_on(oom.pop());
+            if let Some(e) = out_of_memory.or(invalid) {
+                // A half-made pool must not be reused: the slots from here on are rebuilt.
+                self.textures.truncate(i);
+                self.generation += 1;
+                return Err(SlotFailure {
+                    slot: i,
+                    why: e.to_string(),
+                });
+            }
+            if i < self.textures.len() {
+                self.textures[i] = texture;
+            } else {
+                self.textures.push(texture);
+            }
+            self.generation += 1;
         }
+        Ok(())
     }
 
     pub fn get(&self, slot: usize) -> Option<&PooledTexture> {
@@ -131,5 +187,62 @@ impl TexturePool {
 
     pub fn bytes(&self) -> u64 {
         self.textures.iter().map(|t| t.desc.bytes).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compile::Resource;
+    use crate::registry::SocketType;
+
+    fn resource(name: &str, slot: usize, width: u32, height: u32) -> Resource {
+        Resource {
+            name: name.to_string(),
+            socket_type: SocketType::Color,
+            format: TargetFormat::Rgba32Float,
+            width,
+            height,
+            slot,
+            first_pass: 0,
+            last_pass: 1,
+        }
+    }
+
+    #[test]
+    fn a_failed_slot_is_described_by_its_targets_and_size() {
+        let slot = |width: u32, height: u32| Slot {
+            format: TargetFormat::Rgba32Float,
+            width,
+            height,
+            bytes: u64::from(width) * u64::from(height) * 16,
+        };
+        let plan = Plan {
+            width: 4096,
+            height: 2048,
+            resources: vec![
+                resource("scene.color", 0, 4096, 2048),
+                resource("blur.horizontal#internal", 1, 4096, 2048),
+                resource("glow.color", 1, 4096, 2048),
+            ],
+            slots: vec![slot(4096, 2048), slot(4096, 2048)],
+            memory_bytes: 2 * 4096 * 2048 * 16,
+            ..Plan::default()
+        };
+        let failure = SlotFailure {
+            slot: 1,
+            why: "Not enough memory left.".to_string(),
+        };
+        let message = describe_slot_failure(&plan, &failure);
+        for expected in [
+            "`blur.horizontal#internal`, `glow.color`",
+            "4096x2048 Rgba32Float, 134217728 bytes",
+            "pooled slot 1",
+            "268435456 bytes in all",
+            "Not enough memory left.",
+        ] {
+            assert!(message.contains(expected), "{expected:?} in {message}");
+        }
+        assert!(!message.contains("scene.color"), "{message}");
     }
 }

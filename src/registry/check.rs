@@ -4,18 +4,26 @@
 use super::{Builtin, Condition, Descriptor, ParamDesc, ParamError, ParamType, ParamValue};
 use super::{Precision, SocketType};
 
-/// Validates a parameter value against its descriptor (type, finiteness, enum index).
+/// Validates a parameter value against its descriptor: type, vector length, finiteness as the
+/// 32-bit float the shader reads, enum index and the descriptor's range. Every value that
+/// reaches a kind (graph, exposed default, request, preset, tier) passes here.
 pub fn validate_param(p: &ParamDesc, v: &ParamValue) -> Result<(), ParamError> {
-    let fits = match (p.ty, v) {
-        (ParamType::Float | ParamType::Int | ParamType::Enum, ParamValue::Number(_)) => true,
-        (ParamType::Bool, ParamValue::Bool(_)) => true,
-        (ParamType::Color, ParamValue::Vector(c)) => c.len() == 3 || c.len() == 4,
+    let right_length = match (p.ty, v) {
+        (ParamType::Float | ParamType::Int | ParamType::Enum, ParamValue::Number(_))
+        | (ParamType::Bool, ParamValue::Bool(_))
+        | (ParamType::Text, ParamValue::Text(_)) => true,
+        (ParamType::Color, ParamValue::Vector(c)) => matches!(c.len(), 3 | 4),
         (ParamType::Vec2, ParamValue::Vector(c)) => c.len() == 2,
-        (ParamType::Text, ParamValue::Text(_)) => true,
-        _ => false,
+        _ => {
+            return Err(ParamError::WrongType {
+                param: p.name.clone(),
+                ty: p.ty,
+                value: v.clone(),
+            });
+        }
     };
-    if !fits {
-        return Err(ParamError::WrongType {
+    if !right_length {
+        return Err(ParamError::WrongLength {
             param: p.name.clone(),
             ty: p.ty,
             value: v.clone(),
@@ -32,6 +40,13 @@ pub fn validate_param(p: &ParamDesc, v: &ParamValue) -> Result<(), ParamError> {
             value: v.clone(),
         });
     }
+    // The finite check above is on the f64 as written; the shader gets it as f32.
+    if numbers.iter().any(|x| !(*x as f32).is_finite()) {
+        return Err(ParamError::Overflow {
+            param: p.name.clone(),
+            value: v.clone(),
+        });
+    }
     if p.ty == ParamType::Enum
         && let Some(&i) = numbers.first()
         && (i < 0.0 || i.fract() != 0.0 || i as usize >= p.options.len())
@@ -40,6 +55,18 @@ pub fn validate_param(p: &ParamDesc, v: &ParamValue) -> Result<(), ParamError> {
             param: p.name.clone(),
             index: i,
             options: p.options.clone(),
+        });
+    }
+    if let (Some((lo, hi)), ParamValue::Number(x)) = (p.range, v)
+        && matches!(p.ty, ParamType::Float | ParamType::Int)
+        && lo <= hi
+        && !(lo..=hi).contains(x)
+    {
+        return Err(ParamError::OutOfRange {
+            param: p.name.clone(),
+            value: *x,
+            lo,
+            hi,
         });
     }
     Ok(())
@@ -83,8 +110,10 @@ fn check_sockets(desc: &Descriptor, errors: &mut Vec<String>) {
 
 fn check_params(desc: &Descriptor, errors: &mut Vec<String>) {
     for p in &desc.params {
-        if let Err(e) = validate_param(p, &p.default) {
-            errors.push(format!("parameter `{}` default: {e}", p.name));
+        // A default outside the range gets its own message below.
+        match validate_param(p, &p.default) {
+            Ok(()) | Err(ParamError::OutOfRange { .. }) => {}
+            Err(e) => errors.push(format!("parameter `{}` default: {e}", p.name)),
         }
         if let (Some((lo, hi)), ParamValue::Number(d)) = (p.range, &p.default) {
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
@@ -232,5 +261,53 @@ mod tests {
         let e = validate_param(&param(ParamType::Float, &[]), &ParamValue::Number(f64::NAN))
             .expect_err("NaN");
         assert!(matches!(e, ParamError::NotFinite { .. }), "{e:?}");
+    }
+
+    /// What the shader reads: f32 (1e300 and 3.5e38 overflow it, f32::MAX does not), inside
+    /// the declared range (its ends included), vectors of their type's length.
+    #[test]
+    fn values_are_checked_as_the_shader_reads_them() {
+        let free = param(ParamType::Float, &[]);
+        let e = validate_param(&free, &ParamValue::Number(1e300)).expect_err("1e300");
+        assert_eq!(
+            e.to_string(),
+            "value 1e300 overflows the 32-bit float the shader reads (magnitude at most 3.4028235e38)"
+        );
+        assert!(matches!(
+            validate_param(&free, &ParamValue::Number(-3.5e38)),
+            Err(ParamError::Overflow { .. })
+        ));
+        assert_eq!(
+            validate_param(&free, &ParamValue::Number(f64::from(f32::MAX))),
+            Ok(())
+        );
+        let mut ranged = param(ParamType::Float, &[]);
+        ranged.range = Some((1.0, 4.0));
+        for ok in [1.0, 2.5, 4.0] {
+            assert_eq!(validate_param(&ranged, &ParamValue::Number(ok)), Ok(()));
+        }
+        let e = validate_param(&ranged, &ParamValue::Number(-1.0)).expect_err("below");
+        assert_eq!(e.to_string(), "value -1 is outside its range (1, 4)");
+        assert_eq!(e.param(), "mode");
+        let e = validate_param(&ranged, &ParamValue::Number(4.5)).expect_err("above");
+        assert_eq!(e.to_string(), "value 4.5 is outside its range (1, 4)");
+        let e = validate_param(
+            &param(ParamType::Vec2, &[]),
+            &ParamValue::Vector(vec![1.0, 2.0, 3.0]),
+        )
+        .expect_err("three numbers");
+        assert_eq!(
+            e.to_string(),
+            "a Vec2 parameter takes 2 numbers; value (1, 2, 3) has 3"
+        );
+        let e = validate_param(
+            &param(ParamType::Color, &[]),
+            &ParamValue::Vector(vec![1.0; 2]),
+        )
+        .expect_err("two numbers");
+        assert_eq!(
+            e.to_string(),
+            "a Color parameter takes 3 or 4 numbers; value (1, 1) has 2"
+        );
     }
 }

@@ -140,6 +140,39 @@ mod tests {
         assert!(Condition::parse("a ~ 3").is_err());
     }
 
+    /// `&&` binds tighter than `||`, as in Rust and C: `a || b && c` is `a || (b && c)` and
+    /// `a && b || c` is `(a && b) || c`. In each row the condition holds, and the other grouping
+    /// (`(a || b) && c`, `a && (b || c)`) would not: it implies the tighter one, so only rows
+    /// where the condition holds can tell the two apart.
+    #[test]
+    fn and_binds_tighter_than_or() {
+        // Each comparison holds when its parameter is 1.
+        let rows = [
+            ("a == 1 || b == 1 && c == 1", [1.0, 0.0, 0.0]),
+            ("a == 1 || b == 1 && c == 1", [1.0, 1.0, 0.0]),
+            ("a == 1 && b == 1 || c == 1", [0.0, 0.0, 1.0]),
+            ("a == 1 && b == 1 || c == 1", [0.0, 1.0, 1.0]),
+        ];
+        for (text, [a, b, c]) in rows {
+            let (ta, tb, tc) = (a == 1.0, b == 1.0, c == 1.0);
+            let other_grouping = if text.starts_with("a == 1 ||") {
+                (ta || tb) && tc
+            } else {
+                ta && (tb || tc)
+            };
+            assert!(
+                !other_grouping,
+                "row `{text}` a={a} b={b} c={c} tells nothing"
+            );
+            let mut p = BTreeMap::new();
+            for (name, v) in [("a", a), ("b", b), ("c", c)] {
+                p.insert(name.to_string(), ParamValue::Number(v));
+            }
+            let condition = Condition::parse(text).unwrap();
+            assert!(condition.holds(&p), "`{text}` with a={a} b={b} c={c}");
+        }
+    }
+
     #[test]
     fn a_refused_condition_names_its_term() {
         assert_eq!(

@@ -125,6 +125,41 @@ pub enum ParamError {
         index: f64,
         options: Vec<String>,
     },
+    /// Finite as written but infinite as the 32-bit float every shader reads.
+    #[error("value {value} overflows the 32-bit float the shader reads (magnitude at most {max:e})", max = f32::MAX)]
+    Overflow { param: String, value: ParamValue },
+    /// A vector with another number of components than its type takes.
+    #[error("a {ty:?} parameter takes {} numbers; value {value} has {}", expected_len(*.ty), vector_len(.value))]
+    WrongLength {
+        param: String,
+        ty: ParamType,
+        value: ParamValue,
+    },
+    /// Outside the descriptor's `range`: the range is what the kind's shader is written for
+    /// (a negative blur extent divides by zero).
+    #[error("value {} is outside its range ({lo}, {hi})", ParamValue::Number(*.value))]
+    OutOfRange {
+        param: String,
+        value: f64,
+        lo: f64,
+        hi: f64,
+    },
+}
+
+/// The number of components a vector parameter type takes, in words.
+fn expected_len(ty: ParamType) -> &'static str {
+    match ty {
+        ParamType::Color => "3 or 4",
+        ParamType::Vec2 => "2",
+        _ => "no",
+    }
+}
+
+fn vector_len(v: &ParamValue) -> usize {
+    match v {
+        ParamValue::Vector(xs) => xs.len(),
+        _ => 1,
+    }
 }
 
 impl ParamError {
@@ -133,7 +168,10 @@ impl ParamError {
         match self {
             ParamError::WrongType { param, .. }
             | ParamError::NotFinite { param, .. }
-            | ParamError::NotAnOption { param, .. } => param,
+            | ParamError::NotAnOption { param, .. }
+            | ParamError::Overflow { param, .. }
+            | ParamError::WrongLength { param, .. }
+            | ParamError::OutOfRange { param, .. } => param,
         }
     }
 }

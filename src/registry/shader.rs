@@ -251,6 +251,67 @@ fn naga_descriptor<'a>(source: &'a str, shown: &'a str, defs: &[&str]) -> NagaMo
     }
 }
 
+/// Deepest bracket nesting accepted in WGSL. naga's parser recurses once per level: 10^5
+/// nested parentheses overflow it ("internal WGSL front end error", no line). Shaders here
+/// nest a dozen levels at most.
+pub const MAX_NESTING: usize = 64;
+
+/// Refuses WGSL whose `(`, `[` and `{` nest deeper than [`MAX_NESTING`], at the line and
+/// column of the bracket that goes too deep, and WGSL holding a NUL byte. Comments are skipped (their brackets mean
+/// nothing); unbalanced brackets are left to the parser, which reports them with a line.
+fn check_nesting(source: &str, shown: &str) -> Result<(), ShaderDiagnostic> {
+    let mut depth = 0usize;
+    let mut block_comments = 0usize;
+    for (i, line) in source.lines().enumerate() {
+        let chars: Vec<char> = line.chars().collect();
+        let mut c = 0;
+        while c < chars.len() {
+            let pair = (chars[c], chars.get(c + 1).copied());
+            if pair.0 == '\0' {
+                // naga skips it silently; a NUL marks a binary or corrupted file.
+                return Err(ShaderDiagnostic {
+                    file: shown.to_string(),
+                    line: Some(i + 1),
+                    col: Some(c + 1),
+                    source_line: None,
+                    message: "a NUL byte: WGSL source is text".to_string(),
+                });
+            }
+            match pair {
+                ('/', Some('*')) => {
+                    block_comments += 1;
+                    c += 1;
+                }
+                ('*', Some('/')) if block_comments > 0 => {
+                    block_comments -= 1;
+                    c += 1;
+                }
+                _ if block_comments > 0 => {}
+                ('/', Some('/')) => break,
+                ('(' | '[' | '{', _) => {
+                    depth += 1;
+                    if depth > MAX_NESTING {
+                        return Err(ShaderDiagnostic {
+                            file: shown.to_string(),
+                            line: Some(i + 1),
+                            col: Some(c + 1),
+                            // The line itself may be 10^5 brackets long: show its start.
+                            source_line: Some(chars.iter().take(120).collect()),
+                            message: format!(
+                                "brackets nest deeper than {MAX_NESTING} levels; split the expression"
+                            ),
+                        });
+                    }
+                }
+                (')' | ']' | '}', _) => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+            c += 1;
+        }
+    }
+    Ok(())
+}
+
 fn hash_str(h: &mut u64, s: &str) {
     // FNV-1a: stable across runs and platforms, unlike the std hasher.
     for b in s.as_bytes() {
@@ -276,7 +337,25 @@ impl ShaderLibrary {
         let mut sources = Vec::new();
         for file in files {
             let shown = relative(root, &file);
-            let source = match crate::files::read_to_string(&file) {
+            let read = crate::files::read_to_string(&file);
+            // Read first, so that a device or FIFO is refused by its kind; a readable file that
+            // a link takes out of shaders/ is refused without showing any of it.
+            if read.is_ok()
+                && let Some(target) = crate::files::link_out_of(&file, root)
+            {
+                errors.push(ShaderDiagnostic {
+                    file: shown,
+                    line: None,
+                    col: None,
+                    source_line: None,
+                    message: format!(
+                        "is a symbolic link to {}, outside shaders/; a module must lie inside it",
+                        target.display()
+                    ),
+                });
+                continue;
+            }
+            let source = match read {
                 Ok(s) => s,
                 Err(e) => {
                     errors.push(ShaderDiagnostic {
@@ -333,7 +412,29 @@ impl ShaderLibrary {
                 });
                 continue;
             };
+            if let Err(d) = check_nesting(&source, &shown) {
+                errors.push(d);
+                continue;
+            }
             let imports = imports.into_iter().map(|i| i.import).collect();
+            // Two modules under one import path: the second would silently replace the first.
+            let defined_by = pending
+                .get(&name)
+                .map(|(f, _, _)| f.clone())
+                .or_else(|| lib.modules.get(&name).map(|(f, _)| f.clone()));
+            if let Some(first) = defined_by {
+                errors.push(ShaderDiagnostic {
+                    file: shown,
+                    line: None,
+                    col: None,
+                    source_line: None,
+                    message: format!(
+                        "`#define_import_path {name}` is also declared by {}; each module needs its own import path",
+                        relative(root, &first)
+                    ),
+                });
+                continue;
+            }
             pending.insert(name, (file, source, imports));
         }
         // naga_oil needs a module's imports registered before the module itself.
@@ -553,6 +654,7 @@ impl ShaderLibrary {
         // naga_oil only reports imports whose items are used, and reports a misspelled item
         // where it is used: check every `#import` line, so the error points at the import.
         self.check_imports(source, &shown)?;
+        check_nesting(source, &shown)?;
         let mut imports = BTreeSet::new();
         self.import_closure(source, &mut imports);
         let mut files = BTreeSet::new();

@@ -42,6 +42,15 @@ pub enum ArtError {
         name: String,
         source: ProxyError,
     },
+    /// A material override no shader could read (JSON has no NaN, but 1e300 is infinite as
+    /// the 32-bit float the scene pass gets).
+    #[error("{}: material `{material}`: key `{key}`: value {value:e} is not a finite 32-bit number", .path.display())]
+    Material {
+        path: PathBuf,
+        material: String,
+        key: String,
+        value: f64,
+    },
     #[error("{}: cannot remove: {source}", .path.display())]
     Remove {
         path: PathBuf,
@@ -130,6 +139,26 @@ pub struct ProxyShape {
 /// (thesis: ±1 per channel; the parameter sweep also drives ±4).
 pub const CONTROL_LIMIT: f32 = 4.0;
 
+/// The first number in a JSON value (nested objects and arrays included) that is infinite as
+/// an f32, with where it is below the value (`.pigment.variation.intensity`, `[1]`; empty for
+/// the value itself). Painterly keys are f32 in the scene pass.
+pub(crate) fn f32_overflow(value: &serde_json::Value) -> Option<(String, f64)> {
+    match value {
+        serde_json::Value::Number(n) => n
+            .as_f64()
+            .filter(|x| !(*x as f32).is_finite())
+            .map(|x| (String::new(), x)),
+        serde_json::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| f32_overflow(v).map(|(inner, x)| (format!("[{i}]{inner}"), x))),
+        serde_json::Value::Object(map) => map
+            .iter()
+            .find_map(|(k, v)| f32_overflow(v).map(|(inner, x)| (format!(".{k}{inner}"), x))),
+        _ => None,
+    }
+}
+
 /// The sidecar of a scene file.
 pub fn path_for(scene: &Path) -> PathBuf {
     let stem = scene
@@ -183,6 +212,18 @@ impl SceneArt {
                 found: art.format,
             });
         }
+        for (material, keys) in &art.materials {
+            for (key, value) in keys {
+                if let Some((inner, value)) = f32_overflow(value) {
+                    return Err(ArtError::Material {
+                        path: path.to_path_buf(),
+                        material: material.clone(),
+                        key: format!("{key}{inner}"),
+                        value,
+                    });
+                }
+            }
+        }
         for proxy in &art.proxies {
             proxy.check().map_err(|source| ArtError::Proxy {
                 path: path.to_path_buf(),
@@ -196,9 +237,16 @@ impl SceneArt {
     /// The art direction of the scene file at `scene` (its sidecar; none: empty).
     pub fn of_scene(scene: &Path) -> Result<SceneArt, super::SceneError> {
         let sidecar = path_for(scene);
-        SceneArt::read(&sidecar).map_err(|e| super::SceneError {
-            file: sidecar.display().to_string(),
-            what: e.to_string(),
+        SceneArt::read(&sidecar).map_err(|e| {
+            // Every `ArtError` starts with the sidecar's path, which `SceneError` prints
+            // itself: the message named the path twice.
+            let file = sidecar.display().to_string();
+            let message = e.to_string();
+            let what = message
+                .strip_prefix(&format!("{file}: "))
+                .unwrap_or(&message)
+                .to_string();
+            super::SceneError { file, what }
         })
     }
 

@@ -21,16 +21,25 @@ struct Case {
     dir: std::path::PathBuf,
 }
 
-fn cases() -> Vec<Case> {
+/// The case folders of `tests/bad_inputs/`, sorted by name.
+fn case_folders() -> Vec<std::path::PathBuf> {
     let root = common::root().join("tests/bad_inputs");
-    let mut out = Vec::new();
     let mut dirs: Vec<_> = std::fs::read_dir(&root)
         .unwrap()
         .flatten()
         .map(|e| e.path())
+        .filter(|d| d.is_dir())
         .collect();
     dirs.sort();
-    for dir in dirs.into_iter().filter(|d| d.is_dir()) {
+    dirs
+}
+
+/// Every case folder as a case. A folder without `expect.txt`, or with no line in it, fails
+/// here with its name: it would otherwise be a case that checks nothing.
+fn cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    for dir in case_folders() {
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
         let read_lines = |f: &str| {
             std::fs::read_to_string(dir.join(f)).ok().map(|t| {
                 t.lines()
@@ -39,9 +48,15 @@ fn cases() -> Vec<Case> {
                     .collect::<Vec<_>>()
             })
         };
+        let expect = read_lines("expect.txt").unwrap_or_default();
+        assert!(
+            !expect.is_empty(),
+            "tests/bad_inputs/{name}: no expect.txt, or an empty one (every case names what \
+             its error must say)"
+        );
         out.push(Case {
-            name: dir.file_name().unwrap().to_string_lossy().into_owned(),
-            expect: read_lines("expect.txt").expect("every case has expect.txt"),
+            name,
+            expect,
             args: read_lines("args.txt"),
             dir,
         });
@@ -79,16 +94,50 @@ fn files_in(dir: &Path) -> Vec<String> {
         .unwrap_or_default()
 }
 
+/// Every path under `dir` (files, folders, links; links not followed), relative to `dir`.
+fn everything_under(dir: &Path) -> std::collections::BTreeSet<std::path::PathBuf> {
+    let mut found = std::collections::BTreeSet::new();
+    let mut pending = vec![dir.to_path_buf()];
+    while let Some(folder) = pending.pop() {
+        for entry in std::fs::read_dir(&folder).into_iter().flatten().flatten() {
+            let path = entry.path();
+            if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                pending.push(path.clone());
+            }
+            if let Ok(relative) = path.strip_prefix(dir) {
+                found.insert(relative.to_path_buf());
+            }
+        }
+    }
+    found
+}
+
+/// `tests/bad_inputs/cases.txt` lists every case by name, so a case folder deleted (or added
+/// without being listed) fails here rather than going unnoticed.
 #[test]
-fn corpus_has_enough_cases() {
-    assert!(cases().len() >= 40, "{} cases", cases().len());
+fn the_corpus_holds_exactly_the_listed_cases() {
+    let listed = std::fs::read_to_string(common::root().join("tests/bad_inputs/cases.txt"))
+        .expect("tests/bad_inputs/cases.txt lists the cases");
+    let listed: std::collections::BTreeSet<&str> =
+        listed.lines().filter(|l| !l.trim().is_empty()).collect();
+    let found_cases = cases();
+    let found: std::collections::BTreeSet<&str> =
+        found_cases.iter().map(|c| c.name.as_str()).collect();
+    let missing: Vec<&&str> = listed.difference(&found).collect();
+    let unlisted: Vec<&&str> = found.difference(&listed).collect();
+    assert!(
+        missing.is_empty() && unlisted.is_empty(),
+        "listed but missing: {missing:?}; present but not in cases.txt: {unlisted:?}"
+    );
 }
 
 #[test]
 fn every_bad_input_fails_cleanly_through_the_cli() {
     let mut failures = Vec::new();
+    let mut run = 0;
     for case in cases() {
         let tmp = project_for(&case);
+        let before = everything_under(tmp.path());
         let dir = tmp.path().to_str().unwrap().to_string();
         let graph = format!("{dir}/graphs/case.ron");
         let out = format!("{dir}/out/out.png");
@@ -125,10 +174,16 @@ fn every_bad_input_fails_cleanly_through_the_cli() {
                 problems.push(format!("missing `{e}`"));
             }
         }
-        let left = files_in(&tmp.path().join("out"));
+        // Anywhere in the project, not only out/: `-o out.bmp`, `--report DIR`, a temporary
+        // file beside a graph.
+        let left: Vec<_> = everything_under(tmp.path())
+            .difference(&before)
+            .cloned()
+            .collect();
         if !left.is_empty() {
             problems.push(format!("left files behind: {left:?}"));
         }
+        run += 1;
         if !problems.is_empty() {
             failures.push(format!(
                 "{}: {}\n    stderr: {}",
@@ -138,9 +193,12 @@ fn every_bad_input_fails_cleanly_through_the_cli() {
             ));
         }
     }
+    // Every folder ran: a case cannot drop out unnoticed (there is no floor count to stay
+    // above).
+    assert_eq!(run, case_folders().len(), "cases run vs case folders");
     assert!(
         failures.is_empty(),
-        "{} case(s) failed:\n{}",
+        "{} of {run} case(s) failed:\n{}",
         failures.len(),
         failures.join("\n")
     );
@@ -152,6 +210,7 @@ fn every_bad_graph_fails_cleanly_through_the_library() {
     let mut failures = Vec::new();
     let mut checked = 0;
     for case in cases().into_iter().filter(|c| c.args.is_none()) {
+        checked += 1;
         let tmp = project_for(&case);
         let project = Project::open(tmp.path()).unwrap();
         let notes: Vec<String> = project
@@ -183,9 +242,11 @@ fn every_bad_graph_fails_cleanly_through_the_library() {
                 failures.push(format!("{}: missing `{e}` in: {all}", case.name));
             }
         }
-        checked += 1;
     }
-    assert!(checked >= 40, "{checked} library cases");
+    // Every case without CLI arguments went through the library.
+    let without_args = cases().iter().filter(|c| c.args.is_none()).count();
+    assert_eq!(checked, without_args, "library cases checked");
+    assert!(checked > 0, "no case without args.txt");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

@@ -545,3 +545,34 @@ fn the_worker_image_recipe_copies_what_exists_and_is_documented() {
         );
     }
 }
+
+/// The global `--project`, given before the subcommand too, overrides the project found above
+/// the manifest's graphs: here a project of its own without the `constant` kind, where the
+/// case fails to render (exit 1).
+#[test]
+fn ci_honours_the_global_project_over_the_one_found() {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["nodes", "shaders"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+    }
+    std::fs::write(dir.path().join("look.ron"), CONSTANT_GRAPH).unwrap();
+    let manifest = write_manifest(
+        dir.path(),
+        &[
+            r#"(name: "look", graph: "look.ron", size: (16, 16), reference: "refs/look.png")"#
+                .to_string(),
+        ],
+    );
+    let o = atelier(&["ci", s(&manifest)]);
+    let out = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(out.contains("unknown node kind `constant`"), "{out}");
+    let project = common::root();
+    for args in [
+        vec!["--project", s(&project), "ci", s(&manifest), "--update"],
+        vec!["ci", s(&manifest), "--project", s(&project)],
+    ] {
+        let o = atelier(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", text(&o));
+    }
+}

@@ -408,3 +408,361 @@ fn adapter_problems_say_what_to_install_or_choose() {
     assert!(!e.contains("cannot build the pipeline"), "{e}");
     let _ = std::fs::remove_file(&out);
 }
+
+/// A project with the repository's kinds and shaders and an empty `graphs/`: quicker to make
+/// than [`common::temp_project`], which copies the assets too.
+fn kinds_only_project() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["nodes", "shaders"] {
+        common::copy_dir(&common::root().join(sub), &dir.path().join(sub));
+    }
+    std::fs::create_dir_all(dir.path().join("graphs")).unwrap();
+    dir
+}
+
+const CONSTANT: &str = r#"Graph(format: 1, nodes: {"ink": (kind: "constant"), "out": (kind: "output")}, links: [("ink.color", "out.color")])"#;
+
+/// One triangle's glTF with its buffer in the file `buffer` beside it.
+fn triangle_gltf(buffer: &str) -> String {
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+        "nodes": [{{"mesh": 0}}], "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+        "buffers": [{{"byteLength": 36, "uri": "{buffer}"}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": 36}}],
+        "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+            "min": [0, 0, 0], "max": [1, 1, 0]}}]}}"#
+    )
+}
+
+/// Symbolic links are resolved before the containment check: a link that leads out of
+/// `shaders/`, the scene's folder, the graph's folder or the project is refused, and what it
+/// points at is never read (a symlinked shader used to print its first line in the error).
+#[cfg(unix)]
+#[test]
+// A table of cases, one per place a link can lead out: longer reads as one list.
+#[allow(clippy::too_many_lines)]
+fn symlinks_that_leave_their_folder_are_refused_without_reading_them() {
+    use std::os::unix::fs::symlink;
+    let outside = tempfile::tempdir().unwrap();
+    let secret = outside.path().join("secret.wgsl");
+    std::fs::write(&secret, "SECRET-FIRST-LINE\nfn x() {}\n").unwrap();
+    let png = outside.path().join("outside.png");
+    image::RgbaImage::from_pixel(4, 4, image::Rgba([255, 0, 0, 255]))
+        .save(&png)
+        .unwrap();
+    let bin = outside.path().join("tri.bin");
+    let tri: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    std::fs::write(&bin, tri).unwrap();
+    type Setup = fn(&Path, &Path) -> (Vec<&'static str>, Vec<&'static str>);
+    let cases: Vec<(&str, Setup)> = vec![
+        ("a kind's shader", |dir, out| {
+            symlink(out.join("secret.wgsl"), dir.join("shaders/util/leak.wgsl")).unwrap();
+            std::fs::write(
+                dir.join("nodes/util/leak.ron"),
+                r#"NodeKind(name: "leak", category: Util, shader: "util/leak.wgsl", inputs: [(name: "color", type: Color)], outputs: [(name: "color", type: Color)])"#,
+            )
+            .unwrap();
+            (
+                vec!["check", "graphs/case.ron"],
+                vec![
+                    "nodes/util/leak.ron: shader path `util/leak.wgsl` leads through a symbolic link to",
+                    "secret.wgsl, outside",
+                ],
+            )
+        }),
+        ("a shaders/lib module", |dir, out| {
+            symlink(out.join("secret.wgsl"), dir.join("shaders/lib/leak.wgsl")).unwrap();
+            (
+                vec!["check", "graphs/case.ron"],
+                vec!["lib/leak.wgsl: is a symbolic link to", "outside shaders/"],
+            )
+        }),
+        ("a folder in shaders/lib", |dir, out| {
+            symlink(out, dir.join("shaders/lib/elsewhere")).unwrap();
+            (
+                vec!["check", "graphs/case.ron"],
+                vec!["lib/elsewhere/secret.wgsl: is a symbolic link to"],
+            )
+        }),
+        ("an image node's path", |dir, out| {
+            symlink(out.join("outside.png"), dir.join("graphs/leak.png")).unwrap();
+            std::fs::write(
+                dir.join("graphs/case.ron"),
+                r#"Graph(format: 1, nodes: {"img": (kind: "image", params: {"path": "leak.png"}), "out": (kind: "output")}, links: [("img.color", "out.color")])"#,
+            )
+            .unwrap();
+            (
+                vec![
+                    "render",
+                    "graphs/case.ron",
+                    "--size",
+                    "16x16",
+                    "-o",
+                    "out.png",
+                ],
+                vec!["node `img`", "`leak.png` leads through a symbolic link to"],
+            )
+        }),
+        ("a glTF buffer", |dir, out| {
+            symlink(out.join("tri.bin"), dir.join("graphs/tri.bin")).unwrap();
+            std::fs::write(dir.join("graphs/s.gltf"), triangle_gltf("tri.bin")).unwrap();
+            std::fs::write(
+                dir.join("graphs/case.ron"),
+                r#"Graph(format: 1, scene: "s.gltf", nodes: {"scene": (kind: "scene"), "out": (kind: "output")}, links: [("scene.color", "out.color")])"#,
+            )
+            .unwrap();
+            (
+                vec![
+                    "render",
+                    "graphs/case.ron",
+                    "--size",
+                    "16x16",
+                    "-o",
+                    "out.png",
+                ],
+                vec![
+                    "s.gltf",
+                    "file reference `tri.bin` leads through a symbolic link to",
+                ],
+            )
+        }),
+        ("a file texture", |dir, out| {
+            symlink(out.join("outside.png"), dir.join("graphs/paper.png")).unwrap();
+            std::fs::write(
+                dir.join("graphs/case.ron"),
+                r#"Graph(format: 1, nodes: {"out": (kind: "output"), "ink": (kind: "constant"), "paper": (kind: "substrate", params: {"paper": "paper.png"}), "lit": (kind: "substrate_lighting")}, links: [("ink.color", "lit.color"), ("paper.substrate", "lit.substrate"), ("lit.color", "out.color")])"#,
+            )
+            .unwrap();
+            (
+                vec![
+                    "render",
+                    "graphs/case.ron",
+                    "--size",
+                    "16x16",
+                    "-o",
+                    "out.png",
+                ],
+                vec![
+                    "node `paper`: parameter `paper`: `paper.png` leads through a symbolic link to",
+                ],
+            )
+        }),
+    ];
+    let mut failures = Vec::new();
+    for (what, setup) in cases {
+        let project = kinds_only_project();
+        let dir = project.path();
+        std::fs::write(dir.join("graphs/case.ron"), CONSTANT).unwrap();
+        let (args, expect) = setup(dir, outside.path());
+        let o = atelier(&args, dir);
+        let e = stderr(&o);
+        let mut problems = Vec::new();
+        if o.status.code() != Some(1) {
+            problems.push(format!("exited {:?}", o.status.code()));
+        }
+        if e.contains("panicked") || e.contains("SECRET-FIRST-LINE") {
+            problems.push("panicked or showed the linked file".to_string());
+        }
+        problems.extend(
+            expect
+                .iter()
+                .filter(|x| !e.contains(**x))
+                .map(|x| format!("missing `{x}`")),
+        );
+        if dir.join("out.png").exists() {
+            problems.push("wrote out.png".to_string());
+        }
+        if !problems.is_empty() {
+            failures.push(format!(
+                "{what}: {}\n    stderr: {}",
+                problems.join(", "),
+                e.trim()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// SIGINT while the image is written: the temporary file beside `-o` goes with the process
+/// (it was left behind in 5 of 6 tries), the exit status says "interrupted" (130), and the
+/// previous image at `-o` is untouched.
+#[cfg(unix)]
+#[test]
+fn an_interrupt_while_writing_leaves_no_temporary_file() {
+    let project = kinds_only_project();
+    let dir = project.path();
+    std::fs::write(dir.join("graphs/case.ron"), CONSTANT).unwrap();
+    let out = dir.join("out.png");
+    std::fs::write(&out, "the previous image").unwrap();
+    // Large enough that encoding the PNG takes a while (a debug build's encoder).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_atelier"))
+        .args([
+            "render",
+            "graphs/case.ron",
+            "--size",
+            "4096x4096",
+            "-o",
+            "out.png",
+        ])
+        .current_dir(dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let tmp = dir.join(format!(".out.png.tmp-{}", child.id()));
+    let start = std::time::Instant::now();
+    let mut seen = false;
+    while start.elapsed() < std::time::Duration::from_secs(120) {
+        if tmp.exists() {
+            seen = true;
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let sent = seen
+        && Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success();
+    let status = child.wait().unwrap();
+    assert!(
+        sent,
+        "the temporary file never showed (status {status:?}): the render wrote too fast"
+    );
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert!(!tmp.exists(), "{} was left behind", tmp.display());
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-"))
+        .collect();
+    assert!(names.is_empty(), "{names:?}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "the previous image");
+}
+
+/// 10^5 nested parentheses made naga's parser fail with "internal WGSL front end error" and
+/// no line; the depth is checked first, at the line of the bracket that goes too deep.
+#[test]
+fn deeply_nested_wgsl_is_refused_at_its_line() {
+    let project = kinds_only_project();
+    let dir = project.path();
+    std::fs::write(dir.join("graphs/case.ron"), CONSTANT).unwrap();
+    let deep = format!(
+        "#define_import_path atelier::deep\n\nfn deep() -> f32 {{\n    return {}1.0{};\n}}\n",
+        "(".repeat(100_000),
+        ")".repeat(100_000)
+    );
+    std::fs::write(dir.join("shaders/lib/deep.wgsl"), deep).unwrap();
+    let o = atelier(&["check", "graphs/case.ron"], dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_no_panic(&o);
+    assert!(
+        e.contains("lib/deep.wgsl:4:") && e.contains("brackets nest deeper than 64 levels"),
+        "{e}"
+    );
+    assert!(!e.contains("internal"), "{e}");
+    // The line is 200 000 characters: its start is shown, not all of it.
+    assert!(e.len() < 20_000, "{} bytes of messages", e.len());
+}
+
+/// A cycle through 10^5 nodes printed a megabyte; the message names the first nodes and
+/// the cycle's length.
+#[test]
+fn a_huge_cycle_is_named_briefly() {
+    let project = kinds_only_project();
+    let dir = project.path();
+    let n = 100_000;
+    let nodes: Vec<String> = (0..n)
+        .map(|i| format!("\"b{i:06}\": (kind: \"gaussian_blur\")"))
+        .collect();
+    let links: Vec<String> = (0..n)
+        .map(|i| format!("(\"b{i:06}.color\", \"b{:06}.color\")", (i + 1) % n))
+        .collect();
+    std::fs::write(
+        dir.join("graphs/case.ron"),
+        format!(
+            "Graph(format: 1, nodes: {{{}, \"out\": (kind: \"output\")}}, links: [{}, (\"b000000.color\", \"out.color\")])",
+            nodes.join(", "),
+            links.join(", ")
+        ),
+    )
+    .unwrap();
+    let o = atelier(&["check", "graphs/case.ron"], dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{}", &e[..e.len().min(2000)]);
+    assert!(
+        e.contains("cycle in the graph: b000000 → b000001 → b000002 → b000003 → b000004 → b000005 → b000006 → b000007 → … → b000000 (a cycle of 100000 nodes)"),
+        "{}",
+        &e[..e.len().min(2000)]
+    );
+    assert!(e.len() < 2_000, "{} bytes of messages", e.len());
+}
+
+/// `check` opens each project once however many graphs it is given (it validated every
+/// shader again per graph: 1000 graphs took 57 s). Timed against one graph: 40 graphs cost
+/// far less than 40 openings.
+#[test]
+fn check_opens_the_project_once_for_many_graphs() {
+    let project = kinds_only_project();
+    let dir = project.path();
+    let mut graphs = Vec::new();
+    for i in 0..40 {
+        let name = format!("graphs/g{i:02}.ron");
+        std::fs::write(dir.join(&name), CONSTANT).unwrap();
+        graphs.push(name);
+    }
+    let time = |args: &[&str]| {
+        let start = std::time::Instant::now();
+        let o = atelier(args, dir);
+        assert!(o.status.success(), "{}", stderr(&o));
+        start.elapsed().as_secs_f64()
+    };
+    let one = time(&["check", "graphs/g00.ron"]);
+    let mut args = vec!["check"];
+    args.extend(graphs.iter().map(String::as_str));
+    let forty = time(&args);
+    assert!(
+        forty < 8.0 * one,
+        "1 graph: {one:.2} s, 40 graphs: {forty:.2} s (reopening would be about {:.1} s)",
+        40.0 * one
+    );
+}
+
+/// A folder given as the graph is named as a folder, not as missing.
+#[test]
+fn a_folder_given_as_a_graph_is_named_as_a_folder() {
+    let project = kinds_only_project();
+    let o = atelier(&["check", "graphs"], project.path());
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("graphs: graph file is not a regular file (a directory)"),
+        "{e}"
+    );
+}
+
+/// A malformed art-direction sidecar is named once in its message (it was printed twice:
+/// the scene error's file and the sidecar error's own prefix).
+#[test]
+fn a_sidecar_error_names_its_file_once() {
+    let project = common::temp_project();
+    let dir = project.path();
+    std::fs::write(dir.join("assets/scenes/still_life.art.json"), "{").unwrap();
+    let o = atelier(&["check", "graphs/watercolor.ron"], dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("still_life.art.json: not an art-direction file"),
+        "{e}"
+    );
+    assert_eq!(e.matches("still_life.art.json").count(), 1, "{e}");
+}

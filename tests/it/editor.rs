@@ -43,14 +43,41 @@ fn open(graph: &str) -> (Harness<'static, EditorApp>, tempfile::TempDir) {
     (editor(options(graph, dir.path())), dir)
 }
 
-/// A snapshot of the whole window after the canvas has settled. egui-snarl sizes nodes over a
-/// few frames, so wires may end a pixel apart between runs: up to 1 500 of the 1.2 million
-/// pixels may differ beyond kittest's default colour threshold (a changed panel, label or
-/// picture differs in far more).
+/// How many of the window's 1.2 million pixels may differ from a snapshot beyond kittest's
+/// per-pixel colour threshold. Calibrated by `the_snapshot_threshold_catches_a_changed_label`
+/// (figures in docs/robustness.md, "Thresholds"): the same editor on lavapipe differs in 0
+/// pixels alone and in up to 113 (the top rows of three thumbnails) beside another editor test
+/// on busy cores; one letter of one node title changed in about 360 (the title re-centres).
+const SNAPSHOT_MAX_FAILED_PIXELS: usize = 200;
+
+/// A snapshot of the whole window after the canvas has settled (egui-snarl sizes nodes over a
+/// few frames).
 fn snapshot(h: &mut Harness<'static, EditorApp>, name: &str) {
     h.run_steps(20);
-    let options = egui_kittest::SnapshotOptions::new().max_failed_pixels(1500);
+    let options =
+        egui_kittest::SnapshotOptions::new().max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);
     h.snapshot_options(name, &options);
+}
+
+/// Pixels of the settled window that differ from the stored snapshot `name` beyond kittest's
+/// per-pixel colour threshold. Compared against a copy in a temporary folder, so that the
+/// `.new.png` / `.diff.png` a difference writes land there, not beside the snapshots.
+fn differing_pixels(h: &mut Harness<'static, EditorApp>, name: &str) -> i32 {
+    h.run_steps(20);
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::copy(
+        root().join(format!("tests/snapshots/{name}.png")),
+        dir.path().join(format!("{name}.png")),
+    )
+    .expect("the snapshot exists");
+    let options = egui_kittest::SnapshotOptions::new()
+        .output_path(dir.path())
+        .max_failed_pixels(0);
+    match h.try_snapshot_options(name, &options) {
+        Ok(()) => 0,
+        Err(egui_kittest::SnapshotError::Diff { diff, .. }) => diff,
+        Err(e) => panic!("{name}: {e}"),
+    }
 }
 
 /// The lines that differ between two graphs as saved, for failure messages.
@@ -308,6 +335,41 @@ fn viewer_shows_any_socket_with_channel_isolation() {
 fn canvas_snapshot() {
     let (mut h, _d) = open("graphs/framework.ron");
     snapshot(&mut h, "editor_framework");
+}
+
+/// The snapshot threshold on a deliberate small defect: the framework graph with its output
+/// node renamed from `out` to `cut`, one letter of one node title ("cut (output)"; `c` is the
+/// letter closest to `o`).
+#[test]
+fn the_snapshot_threshold_catches_a_changed_label() {
+    let (mut h, _d) = open("graphs/framework.ron");
+    let unchanged = differing_pixels(&mut h, "editor_framework");
+    drop(h);
+    let project = common::temp_project();
+    let graph = project.path().join("graphs/framework.ron");
+    let text = std::fs::read_to_string(&graph).expect("graph");
+    let renamed_text = text
+        .replace("\"out\":", "\"cut\":")
+        .replace("\"out.color\"", "\"cut.color\"");
+    assert_ne!(text, renamed_text, "the graph has an `out` node");
+    std::fs::write(&graph, renamed_text).expect("write graph");
+    let recovery = tempfile::tempdir().expect("temp dir");
+    let mut o = options("graphs/framework.ron", recovery.path());
+    o.project_root = project.path().to_path_buf();
+    o.graph = graph;
+    let mut h = editor(o);
+    h.get_by_label_contains("cut (output)");
+    let renamed = differing_pixels(&mut h, "editor_framework");
+    eprintln!(
+        "editor_framework: unchanged {unchanged} px differ, one letter renamed {renamed} px \
+         (threshold {SNAPSHOT_MAX_FAILED_PIXELS})"
+    );
+    let limit = i32::try_from(SNAPSHOT_MAX_FAILED_PIXELS).expect("small");
+    assert!(unchanged <= limit, "{unchanged} px differ with no change");
+    assert!(
+        renamed > limit,
+        "one changed letter differs in {renamed} px, within the threshold of {limit}"
+    );
 }
 
 #[test]

@@ -116,3 +116,47 @@ fn adapter_choice_wants_vulkan_and_an_exact_name_match() {
         "WGPU_ADAPTER_NAME=`radeon` matches no adapter (it is matched against a part of the name, ignoring case); available: llvmpipe (LLVM 15.0.6, 256 bits) (Gl, Cpu), llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu), NVIDIA H100 (Vulkan, DiscreteGpu)"
     );
 }
+
+/// Out of GPU memory names the targets and sizes at stake, not wgpu's "'atelier slot N' is
+/// invalid". The memory is made short with the shell's address-space limit (lavapipe's device
+/// memory is the process's own): 16384² RGBA16F slots are 2 GiB each, so under a 4 GB limit
+/// one of soft_glow's four slots (7516192768 bytes in all, `check --plan`) cannot be made.
+#[cfg(target_os = "linux")]
+#[test]
+fn out_of_memory_names_the_targets_in_the_failing_slot() {
+    let tmp = common::temp_project();
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 4000000 && exec \"$0\" render graphs/soft_glow.ron --size 16384x16384 -o out.png")
+        .arg(env!("CARGO_BIN_EXE_atelier"))
+        // Fewer rasterizer threads: less address space taken before the targets are made.
+        .env("LP_NUM_THREADS", "2")
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!stderr.contains("is invalid"), "{stderr}");
+    // Slot sizes from the formula: 16384 × 16384 pixels × 8 bytes (RGBA16F), 4 bytes (depth).
+    let colour_slot = 16384u64 * 16384 * 8;
+    let depth_slot = 16384u64 * 16384 * 4;
+    assert!(
+        stderr.contains(&format!("16384x16384 Rgba16Float, {colour_slot} bytes"))
+            || stderr.contains(&format!("16384x16384 Depth32Float, {depth_slot} bytes")),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("{} bytes in all", 3 * colour_slot + depth_slot)),
+        "{stderr}"
+    );
+    let residents = [
+        "`scene.color`",
+        "`blur.horizontal#internal`",
+        "`blur.color`",
+        "`glow.color`",
+        "zbuffer`",
+    ];
+    assert!(residents.iter().any(|r| stderr.contains(r)), "{stderr}");
+    assert!(!tmp.path().join("out.png").exists());
+}

@@ -4,7 +4,6 @@
 use crate::common;
 
 use atelier::gpu::{TargetImage, Timing};
-use atelier::image_io::srgb_to_linear;
 use atelier::project::LoadedGraph;
 use atelier::render::{RenderRequest, Renderer};
 use std::path::Path;
@@ -25,9 +24,19 @@ fn picture(seed: u32) -> image::RgbaImage {
     })
 }
 
+/// The sRGB EOTF (IEC 61966-2-1), written here in f64 rather than taken from the loader:
+/// linear below the 0.04045 knee, a 2.4 power above it.
+fn srgb_eotf(encoded: f64) -> f64 {
+    if encoded <= 0.04045 {
+        encoded / 12.92
+    } else {
+        ((encoded + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 fn linear(img: &image::RgbaImage, x: u32, y: u32) -> [f64; 4] {
     let p = img.get_pixel(x, y).0;
-    let c = |v: u8| f64::from(srgb_to_linear(f32::from(v) / 255.0));
+    let c = |v: u8| srgb_eotf(f64::from(v) / 255.0);
     [c(p[0]), c(p[1]), c(p[2]), f64::from(p[3]) / 255.0]
 }
 
@@ -79,6 +88,33 @@ fn image_node_loads_srgb_files_as_linear() {
         let gpu = img.pixel(x, y);
         for c in 0..4 {
             close(gpu[c], cpu[c], &format!("pixel ({x},{y}) channel {c}"));
+        }
+    }
+}
+
+/// A 1x1 image is a colour: the `image` node stretches it over the whole output.
+#[test]
+fn a_one_pixel_image_fills_the_output_with_its_colour() {
+    let dir = setup();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([200, 40, 90, 255]))
+        .save(dir.path().join("dot.png"))
+        .unwrap();
+    let (img, _) = render(
+        dir.path(),
+        r#"Graph(format: 1, nodes: {"a": (kind: "image", params: {"path": "dot.png"}), "out": (kind: "output")},
+           links: [("a.color", "out.color")])"#,
+        Timing::Off,
+    );
+    let want = [
+        srgb_eotf(200.0 / 255.0),
+        srgb_eotf(40.0 / 255.0),
+        srgb_eotf(90.0 / 255.0),
+        1.0,
+    ];
+    for (x, y) in [(0, 0), (W - 1, 0), (W / 2, H / 2), (W - 1, H - 1)] {
+        let got = img.pixel(x, y);
+        for c in 0..4 {
+            close(got[c], want[c], &format!("pixel ({x},{y}) channel {c}"));
         }
     }
 }
@@ -187,6 +223,9 @@ fn gaussian_blur_matches_an_f64_reference() {
     }
 }
 
+/// `Timing::Cpu` times every pass on the wall clock; `Timing::Gpu` uses timestamp queries where
+/// the adapter has them (render passes get a GPU time, the `image` copy none) and otherwise
+/// falls back to the wall clock. Which path ran is printed (`--nocapture`).
 #[test]
 fn passes_are_timed_on_the_cpu_or_with_gpu_timestamps() {
     let dir = setup();
@@ -197,20 +236,43 @@ fn passes_are_timed_on_the_cpu_or_with_gpu_timestamps() {
     }, links: [("a.color", "blur.color"), ("blur.color", "out.color")])"#;
     let (_, cpu) = render(dir.path(), graph, Timing::Cpu);
     assert_eq!(cpu.stats.passes.len(), 3);
-    assert!(
-        cpu.stats
-            .passes
-            .iter()
-            .all(|p| p.cpu_ms.is_some_and(|t| t >= 0.0))
-    );
+    for p in &cpu.stats.passes {
+        // Each pass is submitted and waited for: a real, non-zero span of time.
+        assert!(
+            p.cpu_ms.is_some_and(|t| t > 0.0 && t.is_finite()),
+            "{}: CPU time {:?}",
+            p.label,
+            p.cpu_ms
+        );
+        assert_eq!(p.gpu_ms, None, "{}: a GPU time without asking", p.label);
+    }
+    let timestamps = Renderer::new_headless().unwrap().context().timestamps;
     let (_, gpu) = render(dir.path(), graph, Timing::Gpu);
     let labels: Vec<&str> = gpu.stats.passes.iter().map(|p| p.label.as_str()).collect();
     assert_eq!(labels, ["a/load", "blur/horizontal", "blur/vertical"]);
-    for p in &gpu.stats.passes[1..] {
-        assert!(
-            p.gpu_ms.is_some() || p.cpu_ms.is_some(),
-            "{} has neither a GPU timestamp nor a CPU time",
-            p.label
-        );
+    if timestamps {
+        eprintln!("timing: the adapter has timestamps, GPU path asserted");
+        // The image copy is no render pass: it has no timestamps of its own.
+        assert_eq!(gpu.stats.passes[0].gpu_ms, None, "a/load");
+        for p in &gpu.stats.passes[1..] {
+            assert!(
+                p.gpu_ms.is_some_and(|t| t > 0.0 && t.is_finite()),
+                "{}: GPU time {:?} although the adapter has timestamps",
+                p.label,
+                p.gpu_ms
+            );
+            assert_eq!(p.cpu_ms, None, "{}: timed on the CPU as well", p.label);
+        }
+    } else {
+        eprintln!("timing: the adapter has no timestamps, CPU fallback asserted");
+        for p in &gpu.stats.passes {
+            assert!(
+                p.cpu_ms.is_some_and(|t| t > 0.0) && p.gpu_ms.is_none(),
+                "{}: CPU {:?}, GPU {:?} without timestamps",
+                p.label,
+                p.cpu_ms,
+                p.gpu_ms
+            );
+        }
     }
 }

@@ -163,6 +163,13 @@ fn equations_4_1_to_4_8_match_the_f64_reference_at_every_extreme() {
         c["paper_color"] = json!([0.95, 0.9, 0.8]);
         cases.push(c);
     }
+    // Partial and full dilution towards a tinted paper.
+    for d in [0.3, 1.0] {
+        let mut c = with("dilute", json!(d));
+        c["dilute_wrap"] = json!(0.5);
+        c["paper_color"] = json!([0.95, 0.9, 0.8]);
+        cases.push(c);
+    }
     let mut over = with("shade_override", json!(true));
     over["shade_color"] = json!([0.0, 0.1, 0.4]);
     over["diffuse_factor"] = json!(0.7);
@@ -174,15 +181,29 @@ fn equations_4_1_to_4_8_match_the_f64_reference_at_every_extreme() {
             if mask[px * 4 + 3] < 0.5 {
                 continue;
             }
-            let n = [
-                normals[px * 4] as f64,
-                normals[px * 4 + 1] as f64,
-                normals[px * 4 + 2] as f64,
-            ];
+            // N·L from the sphere itself, not from the normals the GPU wrote: a wrong normal
+            // transform moves the shading away from it.
+            let (n, facing) =
+                sphere_normal(px).unwrap_or_else(|| panic!("pixel {px} is off the sphere"));
+            // At the silhouette the mesh's flat facets may face away while their smooth
+            // normals still face the camera: the scene pass turns those normals around.
+            if facing < 0.1 {
+                continue;
+            }
             let ndotl = n[0] * light[0] + n[1] * light[1] + n[2] * light[2];
+            let written = [0, 1, 2].map(|c| f64::from(normals[px * 4 + c]));
+            let off = (0..3)
+                .map(|c| (written[c] - n[c]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            // The mesh is a 32-ring UV sphere: its interpolated normals stray from the true
+            // sphere's by up to half a facet where the view grazes it.
+            let e = facet_error(facing);
+            assert!(
+                off <= e,
+                "{case}: pixel {px}: written normal {written:?} is {off:.4} from the sphere's {n:?}"
+            );
             let expected = reference(ndotl, case);
-            // The normals target is f16: allow for its rounding where the result is steep in N·L.
-            let e = 3e-3;
             let (lo, hi) = (reference(ndotl - e, case), reference(ndotl + e, case));
             for c in 0..3 {
                 let got = f64::from(color[px * 4 + c]);
@@ -197,6 +218,47 @@ fn equations_4_1_to_4_8_match_the_f64_reference_at_every_extreme() {
         }
         assert!(compared > 500, "{case}: only {compared} pixels compared");
     }
+}
+
+/// The view-space normal of the sphere study's unit sphere at pixel `px`, from the geometry
+/// alone: the importer frames bounds [-1, 1]^3 (half-diagonal r = √3) with a 40° vertical
+/// field of view at 1.05 r / sin 20° from their centre (scene::Camera::framing). The ray
+/// through the pixel's centre meets the sphere where the normal is the hit point minus the
+/// centre. Returns the normal and the cosine between it and the view ray (`None` where the
+/// ray misses).
+fn sphere_normal(px: usize) -> Option<([f64; 3], f64)> {
+    let size = f64::from(SIZE);
+    let (x, y) = (
+        (px % SIZE as usize) as f64 + 0.5,
+        (px / SIZE as usize) as f64 + 0.5,
+    );
+    let half_fov = 20f64.to_radians();
+    let distance = 3f64.sqrt() / half_fov.sin() * 1.05;
+    // Rows run downward; the camera looks down -z.
+    let ray = [
+        (2.0 * x / size - 1.0) * half_fov.tan(),
+        (1.0 - 2.0 * y / size) * half_fov.tan(),
+        -1.0,
+    ];
+    // |t ray - (0, 0, -distance)| = 1.
+    let a = ray[0] * ray[0] + ray[1] * ray[1] + 1.0;
+    let b = -2.0 * distance;
+    let c = distance * distance - 1.0;
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let t = (-b - disc.sqrt()) / (2.0 * a);
+    let n = [t * ray[0], t * ray[1], distance - t];
+    let facing = -(n[0] * ray[0] + n[1] * ray[1] + n[2] * ray[2]) / a.sqrt();
+    Some((n, facing))
+}
+
+/// How far a normal of the tessellated sphere may stray from the true sphere's where the
+/// view meets the surface at cosine `facing`: the f16 target's rounding plus the facets'
+/// curvature, which the ray sees from further away as it grazes them.
+fn facet_error(facing: f64) -> f64 {
+    2e-3 + 0.004 / facing.max(0.05)
 }
 
 #[test]

@@ -1261,3 +1261,111 @@ fn check_plan_prints_the_distances_in_use() {
     assert_eq!(v.len(), 2, "{depth}");
     assert!(v[0] > 0.5 && v[1] > 3.0 * v[0], "{depth}");
 }
+
+/// Appends a chain of `levels` nodes to the still life, each the only child of the one before
+/// and translated by 0.01 along x, its last one (or, with `cycle`, the first again) closing it.
+fn with_chain(levels: usize, cycle: bool) -> Value {
+    let mut doc = generated();
+    let first = doc["nodes"].as_array().unwrap().len();
+    let mesh_node = doc["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|n| n.get("mesh").is_some())
+        .unwrap();
+    let mesh = doc["nodes"][mesh_node]["mesh"].clone();
+    let nodes = doc["nodes"].as_array_mut().unwrap();
+    for k in 0..levels {
+        let mut node =
+            serde_json::json!({"name": format!("level{k}"), "translation": [0.01, 0, 0]});
+        if k + 1 < levels {
+            node["children"] = serde_json::json!([first + k + 1]);
+        } else if cycle {
+            node["children"] = serde_json::json!([first]);
+        } else {
+            node["mesh"] = mesh.clone();
+        }
+        nodes.push(node);
+    }
+    let scene = doc["scene"].as_u64().unwrap_or(0) as usize;
+    doc["scenes"][scene]["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(Value::from(first));
+    doc
+}
+
+/// Runs `f` on a thread with a small stack: an importer that recursed once per level would
+/// overflow it on the hierarchies below (and abort the test binary) instead of refusing them.
+fn on_small_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new()
+        .stack_size(1024 * 1024)
+        .spawn(f)
+        .unwrap()
+        .join()
+        .unwrap()
+}
+
+#[test]
+fn a_hierarchy_100000_levels_deep_is_refused_at_its_depth_limit() {
+    let doc = with_chain(100_000, false);
+    let message = on_small_stack(move || import_error(&doc));
+    let first = generated()["nodes"].as_array().unwrap().len();
+    // The chain's root is at depth 0, so `level257` is the first node below 256 levels.
+    assert!(
+        message.contains(&format!(
+            "node {} `level257` is below 256 levels",
+            first + 257
+        )),
+        "{message}"
+    );
+    assert!(message.len() < 300, "{} bytes: {message}", message.len());
+}
+
+#[test]
+fn a_cycle_of_100000_nodes_is_refused_with_a_short_message() {
+    let doc = with_chain(100_000, true);
+    let message = on_small_stack(move || import_error(&doc));
+    assert!(
+        message.starts_with("broken.gltf: the node hierarchy is"),
+        "{message}"
+    );
+    assert!(message.len() < 300, "{} bytes: {message}", message.len());
+    // A short cycle is found as a cycle, naming the node that is its own descendant.
+    let doc = with_chain(3, true);
+    let first = generated()["nodes"].as_array().unwrap().len();
+    let message = import_error(&doc);
+    assert!(
+        message.contains(&format!(
+            "cyclic (node {first} `level0` is its own descendant)"
+        )),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_hierarchy_within_the_depth_limit_places_its_leaf_through_every_level() {
+    let levels = 200;
+    let doc = with_chain(levels, false);
+    let bytes = serde_json::to_vec(&doc).unwrap();
+    let plain = load_from_bytes(
+        generate::still_life_gltf().as_bytes(),
+        Path::new("."),
+        "still_life.gltf",
+    )
+    .unwrap();
+    let deep = on_small_stack(move || {
+        load_from_bytes(&bytes, Path::new("."), "deep.gltf").map_err(|e| e.to_string())
+    })
+    .unwrap();
+    assert_eq!(deep.meshes.len(), plain.meshes.len() + 1);
+    // The leaf's world translation is the sum of its ancestors' along x: 200 × 0.01.
+    let leaf = deep.meshes.last().unwrap();
+    let world = deep.rig.mesh_worlds(&deep.meshes, 0.0)[deep.meshes.len() - 1];
+    let offset = world.transform_point3(glam::Vec3::ZERO);
+    assert!(
+        (offset.x - levels as f32 * 0.01).abs() < 1e-4 && offset.y.abs() < 1e-6,
+        "leaf `{}` at {offset}",
+        leaf.name
+    );
+}

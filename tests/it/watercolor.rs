@@ -10,6 +10,8 @@ use atelier::render::{RenderRequest, Renderer};
 use common::synthetic::{close, exr, f16, input, luma, render};
 use std::path::Path;
 
+mod thesis;
+
 const W: u32 = 24;
 const H: u32 = 16;
 
@@ -281,53 +283,93 @@ fn granulation_never_brightens_on_paper_above_height_one() {
 
 #[test]
 fn substrate_lighting_is_equation_5_6() {
+    // Eq. 5.6: I_d = 1 - d_s (1 - L . (r N)), written here with the angle between two
+    // directions instead of a dot product of encoded vectors. Each pixel is a paper facet
+    // whose normal leans `steep` away from the paper's normal, towards the screen azimuth
+    // `facing` (0 right, 90 the top of the image). Its inclinations are the facet's slopes
+    // in the normal-map layout: U = 0.5 + slope to the right / 2, V = 0.5 + slope up / 2
+    // (docs/watercolor.md: V grows where the height grows downward, a facet facing up).
+    // The roughness r is already in the inclinations (1 here).
     let dir = tempfile::tempdir().unwrap();
-    let paper = |x: u32, y: u32| {
+    let facet = |x: u32, y: u32| {
+        let facing = (f64::from(x) * 15.0).to_radians();
+        let steep = (f64::from(y) * 70.0 / f64::from(H - 1)).to_radians();
+        let slope = steep.tan();
         [
-            0.5 + 0.45 * ((x as f32) * 0.7).sin(),
-            0.5 + 0.45 * ((y as f32) * 0.5).cos(),
+            (0.5 + 0.5 * slope * facing.cos()) as f32,
+            (0.5 + 0.5 * slope * facing.sin()) as f32,
             0.5,
             0.0,
         ]
     };
     exr(dir.path(), "c", W, H, colour_ramp);
-    exr(dir.path(), "paper", W, H, paper);
-    let img = render(
-        dir.path(),
-        &["c", "paper"],
-        r#""k": (kind: "substrate_lighting", params: {"shading": 0.7, "light_direction": 135.0, "light_tilt": 30.0})"#,
-        r#"("c.color", "k.color"), ("paper_data.substrate", "k.substrate")"#,
-        "k.color",
-        (W, H),
-    );
-    let (dir_deg, tilt_deg, shading) = (135.0f64, 30.0f64, 0.7);
-    let l = [
-        dir_deg.to_radians().sin() * tilt_deg.to_radians().cos(),
-        dir_deg.to_radians().cos() * tilt_deg.to_radians().cos(),
-        tilt_deg.to_radians().sin(),
-    ];
-    for y in 0..H {
-        for x in 0..W {
-            let s = input(&paper, x, y);
-            let n = [2.0 * (s[0] - 0.5), -2.0 * (s[1] - 0.5), 1.0];
-            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            let ln = (l[0] * n[0] + l[1] * n[1] + l[2] * n[2]) / len;
-            let lit = 1.0 - shading * (1.0 - ln.max(0.0));
-            let c = input(&colour_ramp, x, y);
-            let p = img.pixel(x, y);
-            for i in 0..3 {
-                close(
-                    p[i],
-                    c[i] * lit,
-                    &format!("eq. 5.6 at ({x}, {y}) channel {i}"),
-                );
+    exr(dir.path(), "paper", W, H, facet);
+    // Light bearings as MNPR's (sin θ, cos θ) reads them on a y-down screen: 0° from the
+    // bottom, 90° from the right, 180° from the top, 270° from the left.
+    for (bearing, tilt, shading) in [
+        (135.0f64, 30.0f64, 0.7),
+        (250.0, 60.0, 1.0),
+        (180.0, 45.0, 0.5),
+    ] {
+        let img = render(
+            dir.path(),
+            &["c", "paper"],
+            &format!(
+                r#""k": (kind: "substrate_lighting", params: {{"shading": {shading}, "light_direction": {bearing}, "light_tilt": {tilt}}})"#
+            ),
+            r#"("c.color", "k.color"), ("paper_data.substrate", "k.substrate")"#,
+            "k.color",
+            (W, H),
+        );
+        // The light's screen azimuth in the facets' convention (0 right, 90 top).
+        let light_azimuth = (bearing - 90.0).to_radians();
+        let elevation = tilt.to_radians();
+        let (mut lit_facets, mut turned_away) = (0, 0);
+        for y in 0..H {
+            for x in 0..W {
+                // The facet as the GPU got it (f16): back from slopes to angles.
+                let s = input(&facet, x, y);
+                let (right, up) = (2.0 * (s[0] - 0.5), 2.0 * (s[1] - 0.5));
+                let steep = right.hypot(up).atan();
+                let facing = up.atan2(right);
+                // Spherical law of cosines: the angle between the facet normal (polar angle
+                // `steep`) and the light (polar angle 90° - tilt).
+                let cos_angle = elevation.sin() * steep.cos()
+                    + elevation.cos() * steep.sin() * (facing - light_azimuth).cos();
+                // Faces turned away from the light get no negative light (docs).
+                let received = cos_angle.max(0.0);
+                if cos_angle > 0.0 {
+                    lit_facets += 1;
+                } else {
+                    turned_away += 1;
+                }
+                let i_d = 1.0 - shading * (1.0 - received);
+                let c = input(&colour_ramp, x, y);
+                let p = img.pixel(x, y);
+                for i in 0..3 {
+                    close(
+                        p[i],
+                        c[i] * i_d,
+                        &format!("eq. 5.6 (bearing {bearing}°) at ({x}, {y}) channel {i}"),
+                    );
+                }
             }
         }
+        assert!(
+            lit_facets > 50 && turned_away > 5,
+            "{lit_facets} lit, {turned_away} turned away"
+        );
     }
 }
 
 #[test]
 fn edge_darkening_is_c_to_the_one_plus_e_d() {
+    // Thesis 5.2.1: the blurred edges E_b, amplified by the global edge darkening value and
+    // the painted edge intensity I_e, are the density E_d that darkens the colour through
+    // the colour transmittance model, C_dark = C^(1 + E_d). The intensity control maps as
+    // MNPR's W5 (mnpr_pipelines.md) states: -1 and below darken nothing, 0 is x1, +1 is x6,
+    // linear in between; pixels of the paper's colour and bled pixels are not darkened
+    // (fading in over a colour distance of 0.2, fading out by a bleeding mask of 1/3).
     let dir = tempfile::tempdir().unwrap();
     let edges = |x: u32, y: u32| {
         [
@@ -341,93 +383,52 @@ fn edge_darkening_is_c_to_the_one_plus_e_d() {
     exr(dir.path(), "c", W, H, colour_ramp);
     exr(dir.path(), "e", W, H, edges);
     exr(dir.path(), "ctrl", W, H, ctrl);
-    let intensity = 1.5;
+    let (global, paper) = (1.5, [0.9, 0.1, 0.5]);
     let img = render(
         dir.path(),
         &["c", "e", "ctrl"],
-        r#""k": (kind: "edge_darkening", params: {"intensity": 1.5})"#,
+        r#""k": (kind: "edge_darkening", params: {"intensity": 1.5, "substrate_color": [0.9, 0.1, 0.5]})"#,
         r#"("c.color", "k.color"), ("e_data.edges", "k.edges"), ("ctrl_data.control", "k.edge_ctrl")"#,
         "k.color",
         (W, H),
     );
+    let painted_intensity = |k: f64| {
+        let (lo, hi) = if k < 0.0 {
+            ((-1.0, 0.0), (0.0, 1.0))
+        } else {
+            ((0.0, 1.0), (1.0, 6.0))
+        };
+        let t = (k - lo.0) / (hi.0 - lo.0);
+        (lo.1 + t * (hi.1 - lo.1)).max(0.0)
+    };
+    let mut partly_paper = 0;
     for y in 0..H {
         for x in 0..W {
             let c = input(&colour_ramp, x, y);
-            let e = input(&edges, x, y);
-            let mut k = input(&ctrl, x, y)[0];
-            if k > 0.0 {
-                k *= 5.0;
-            }
-            let paper_distance = ((0..3).map(|i| (c[i] - 1.0).powi(2)).sum::<f64>()).sqrt();
-            let e_d = e[1]
-                * intensity
-                * (1.0 + k).max(0.0)
-                * (5.0 * paper_distance).min(1.0)
-                * (1.0 - 3.0 * e[3]).clamp(0.0, 1.0);
+            let [_, blurred_edges, _, bleeding] = input(&edges, x, y);
+            let from_paper = ((0..3).map(|i| (c[i] - paper[i]).powi(2)).sum::<f64>()).sqrt();
+            let paper_fade = (from_paper / 0.2).min(1.0);
+            partly_paper += usize::from(paper_fade < 1.0);
+            let bled_fade = (1.0 - bleeding / (1.0 / 3.0)).max(0.0);
+            let e_d = blurred_edges
+                * global
+                * painted_intensity(input(&ctrl, x, y)[0])
+                * paper_fade
+                * bled_fade;
             let p = img.pixel(x, y);
             for i in 0..3 {
-                let expected = c[i].max(1e-8).powf(1.0 + e_d);
                 close(
                     p[i],
-                    expected,
+                    c[i].powf(1.0 + e_d),
                     &format!("C^(1+E_d) at ({x}, {y}) channel {i}"),
                 );
             }
         }
     }
-}
-
-/// f64 reference of the separable bleeding (algorithm 2) as the node runs it: horizontal on
-/// (colour, control), vertical on the horizontal result. Returns rgba per pixel.
-fn cpu_bleeding(
-    w: usize,
-    h: usize,
-    color: &[[f64; 3]],
-    control: &[f64],
-    depth: &[f64],
-    radius: i64,
-    threshold: f64,
-) -> Vec<[f64; 4]> {
-    let sigma = 2.0 * radius as f64;
-    let pass = |src: &[[f64; 4]], dx: i64, dy: i64| -> Vec<[f64; 4]> {
-        let mut out = vec![[0.0; 4]; w * h];
-        for y in 0..h as i64 {
-            for x in 0..w as i64 {
-                let i = (y as usize) * w + x as usize;
-                let s = src[i];
-                let sd = depth[i];
-                let (mut sum, mut total) = ([0.0; 4], 0.0);
-                for a in -radius..=radius {
-                    let nx = (x + a * dx).clamp(0, w as i64 - 1);
-                    let ny = (y + a * dy).clamp(0, h as i64 - 1);
-                    let j = (ny as usize) * w + nx as usize;
-                    let d = src[j];
-                    let weight = (-0.5 * (a * a) as f64 / (sigma * sigma)).exp();
-                    let reach = a.abs() as f64 / radius as f64;
-                    let mut take = s;
-                    if d[3].max(s[3]) >= reach {
-                        let source_behind = (sd - threshold) > depth[j];
-                        if (d[3] > 0.0 && source_behind) || (s[3] > 0.0 && !source_behind) {
-                            take = d;
-                        }
-                    }
-                    for c in 0..4 {
-                        sum[c] += weight * take[c];
-                    }
-                    total += weight;
-                }
-                out[i] = sum.map(|v| v / total);
-            }
-        }
-        out
-    };
-    let src: Vec<[f64; 4]> = (0..w * h)
-        .map(|i| [color[i][0], color[i][1], color[i][2], control[i]])
-        .collect();
-    let horizontal = pass(&src, 1, 0);
-    // The intermediate target is f16 at the final tier.
-    let horizontal: Vec<[f64; 4]> = horizontal.iter().map(|p| p.map(f16)).collect();
-    pass(&horizontal, 0, 1)
+    assert!(
+        partly_paper >= 4,
+        "only {partly_paper} pixels near the paper colour"
+    );
 }
 
 /// Two layers as in thesis figure 5.17: a vertical foreground bar (depth 0.2) over a
@@ -461,21 +462,15 @@ fn two_layers(dir: &Path, bar_bleeds: bool) -> (TargetImage, Vec<[f64; 4]>) {
         "k.bleeding",
         (w, h),
     );
-    let n = (w * h) as usize;
+    // Algorithm 2 in f64 (thesis::bleeding), from the colour with the control in alpha.
+    let with_control = move |x: u32, y: u32| {
+        let c = colour(x, y);
+        [c[0], c[1], c[2], control(x, y)[2]]
+    };
+    let src = thesis::Image::of(w, h, &with_control);
+    let depths = thesis::Image::of(w, h, &depth);
+    let cpu = thesis::bleeding(&src, &depths, 6, 0.0002, false).px;
     let at = |i: usize| ((i as u32) % w, (i as u32) / w);
-    let colours: Vec<[f64; 3]> = (0..n)
-        .map(|i| {
-            let v = input(&colour, at(i).0, at(i).1);
-            [v[0], v[1], v[2]]
-        })
-        .collect();
-    let controls: Vec<f64> = (0..n)
-        .map(|i| input(&control, at(i).0, at(i).1)[2])
-        .collect();
-    let depths: Vec<f64> = (0..n).map(|i| input(&depth, at(i).0, at(i).1)[0]).collect();
-    let cpu = cpu_bleeding(
-        w as usize, h as usize, &colours, &controls, &depths, 6, 0.0002,
-    );
     for (i, expected) in cpu.iter().enumerate() {
         let (x, y) = at(i);
         let p = img.pixel(x, y);

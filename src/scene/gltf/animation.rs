@@ -43,6 +43,14 @@ pub(super) fn read_animations(
                     )),
                 ));
             }
+            if let Some(raw) = raw_channels.get(c)
+                && raw.target.path == gltf::json::validation::Checked::Invalid
+            {
+                return Err(err(
+                    file,
+                    at("the target `path` is not translation, rotation, scale or weights"),
+                ));
+            }
             let property = match channel.target().property() {
                 gltf::animation::Property::Translation => Property::Translation,
                 gltf::animation::Property::Rotation => Property::Rotation,

@@ -4,6 +4,95 @@
 use super::{MAX_ELEMENTS, SceneError, err};
 use std::path::{Path, PathBuf};
 
+/// The magic number that opens every GLB file.
+const GLB_MAGIC: &[u8; 4] = b"glTF";
+
+/// Checks a GLB container (12-byte header, then chunks of a 4-byte length, a 4-byte type and
+/// the payload) before the `gltf` crate reads it, so a broken one is named by what is wrong
+/// and where: the crate says only "expected value at line 1 column 1" for a bad magic or
+/// "could not completely read the object". Returns whether the bytes are a GLB; a `.glb` file
+/// that does not start with the magic is refused rather than tried as JSON.
+pub(super) fn check_glb(bytes: &[u8], file: &str) -> Result<bool, SceneError> {
+    let word = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    if !bytes.starts_with(GLB_MAGIC) {
+        if file.to_ascii_lowercase().ends_with(".glb") {
+            let head: Vec<String> = bytes.iter().take(4).map(|b| format!("{b:02x}")).collect();
+            return Err(err(
+                file,
+                format!(
+                    "not a GLB file: it starts with bytes [{}], a GLB starts with the magic \
+                     `glTF` (67 6c 54 46)",
+                    head.join(" ")
+                ),
+            ));
+        }
+        return Ok(false);
+    }
+    let (Some(version), Some(declared)) = (word(4), word(8)) else {
+        return Err(err(
+            file,
+            format!("GLB header is cut short ({} bytes; it has 12)", bytes.len()),
+        ));
+    };
+    if version != 2 {
+        return Err(err(
+            file,
+            format!("GLB version {version} is not supported (only 2)"),
+        ));
+    }
+    let declared = declared as usize;
+    if declared > bytes.len() {
+        return Err(err(
+            file,
+            format!(
+                "GLB header declares a length of {declared} bytes, the file holds {}",
+                bytes.len()
+            ),
+        ));
+    }
+    let mut at = 12;
+    let mut chunk = 0;
+    while at < declared {
+        let (Some(length), Some(kind)) = (word(at), word(at + 4)) else {
+            return Err(err(
+                file,
+                format!("GLB chunk {chunk} at byte {at}: its 8-byte header is cut short"),
+            ));
+        };
+        let name = match &kind.to_le_bytes() {
+            b"JSON" => "JSON".to_string(),
+            b"BIN\0" => "BIN".to_string(),
+            other => format!("type {other:02x?}"),
+        };
+        if chunk == 0 && name != "JSON" {
+            return Err(err(
+                file,
+                format!("GLB chunk 0 is {name}; the first chunk must be JSON"),
+            ));
+        }
+        let end = (at + 8).checked_add(length as usize);
+        if end.is_none_or(|end| end > declared) {
+            return Err(err(
+                file,
+                format!(
+                    "GLB chunk {chunk} ({name}, at byte {at}) declares {length} bytes, past the \
+                     end of the file ({declared} bytes)"
+                ),
+            ));
+        }
+        at = end.unwrap_or(declared);
+        chunk += 1;
+    }
+    if chunk == 0 {
+        return Err(err(file, "GLB file has no JSON chunk"));
+    }
+    Ok(true)
+}
+
 /// Resolves a URI relative to the scene's folder, refusing paths that leave it.
 pub(super) fn external(folder: &Path, uri: &str, file: &str) -> Result<PathBuf, SceneError> {
     if uri.contains("://") {
@@ -43,7 +132,10 @@ impl Buffers {
                 gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
                     err(
                         file,
-                        format!("buffer {} refers to a GLB chunk that is missing", b.index()),
+                        format!(
+                            "buffer {} refers to the GLB's BIN chunk, which the file lacks",
+                            b.index()
+                        ),
                     )
                 })?,
                 gltf::buffer::Source::Uri(uri) => match data_uri(uri) {

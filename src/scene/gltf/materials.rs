@@ -92,6 +92,29 @@ impl TextureLoader<'_> {
     }
 }
 
+/// Each image names where its bytes are, as the spec requires: a `uri`, or a `bufferView`
+/// with its `mimeType` (the `gltf` crate unwraps these when asked for the image's source).
+fn check_image_sources(doc: &gltf::Document, file: &str) -> Result<(), SceneError> {
+    for (i, image) in doc.as_json().images.iter().enumerate() {
+        match (&image.uri, &image.buffer_view, &image.mime_type) {
+            (None, None, _) => {
+                return Err(err(
+                    file,
+                    format!("image {i} has neither a `uri` nor a `bufferView`"),
+                ));
+            }
+            (_, Some(_), None) => {
+                return Err(err(
+                    file,
+                    format!("image {i} is in a `bufferView` but has no `mimeType`"),
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Every material of the file, in index order, and the textures they use.
 pub(super) fn read(
     doc: &gltf::Document,
@@ -100,6 +123,7 @@ pub(super) fn read(
     file: &str,
     warnings: &mut Vec<String>,
 ) -> Result<(Vec<Material>, Vec<Texture>), SceneError> {
+    check_image_sources(doc, file)?;
     let mut loader = TextureLoader {
         buffers,
         folder,
@@ -138,10 +162,35 @@ fn material(
         gltf::material::AlphaMode::Blend => Some(0.5),
     };
     let name = m.name().unwrap_or("material").to_string();
+    let finite = |x: f32| x.is_finite();
+    if !pbr.base_color_factor().into_iter().all(finite) || !alpha_cutoff.is_none_or(finite) {
+        return Err(err(
+            loader.file,
+            format!(
+                "material `{name}`: baseColorFactor {:?} and alphaCutoff must be finite 32-bit numbers",
+                pbr.base_color_factor()
+            ),
+        ));
+    }
     let mut painterly = Painterly::from_pbr(pbr.roughness_factor(), pbr.metallic_factor());
     if let Some(raw) = m.extras() {
         match serde_json::from_str::<serde_json::Value>(raw.get()) {
-            Ok(v) => warnings.extend(painterly.apply_extras(&v, &name)),
+            Ok(v) => {
+                // JSON has no NaN, but 1e300 is infinite as the f32 the scene pass reads.
+                if let Some(map) = v.as_object()
+                    && let Some((key, inner, x)) = map.iter().find_map(|(k, v)| {
+                        crate::scene::art::f32_overflow(v).map(|(inner, x)| (k, inner, x))
+                    })
+                {
+                    return Err(err(
+                        loader.file,
+                        format!(
+                            "material `{name}`: extras key `{key}{inner}`: value {x:e} is not a finite 32-bit number"
+                        ),
+                    ));
+                }
+                warnings.extend(painterly.apply_extras(&v, &name));
+            }
             Err(e) => warnings.push(format!(
                 "material `{name}`: extras are not JSON ({e}); ignored"
             )),

@@ -35,6 +35,87 @@ fn err(file: &str, what: impl Into<String>) -> SceneError {
     }
 }
 
+thread_local! {
+    /// Set while [`parse_guarded`] runs: its panics are reported as errors, not printed.
+    static QUIET_PANICS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f`, turning a panic inside it into `Err` with the panic's message. The panic hook
+/// stays quiet for this thread while it runs, so the user sees the error, not a crash report.
+fn guarded<T>(f: impl FnOnce() -> T + std::panic::UnwindSafe) -> Result<T, String> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET_PANICS.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    let was_quiet = QUIET_PANICS.with(|q| q.replace(true));
+    let result = std::panic::catch_unwind(f);
+    QUIET_PANICS.with(|q| q.set(was_quiet));
+    result.map_err(|payload| {
+        payload
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| payload.downcast_ref::<&str>().map(|s| (*s).to_string()))
+            .unwrap_or_else(|| "no message".to_string())
+    })
+}
+
+/// `gltf::Gltf::from_slice`, whose validator indexes arrays with indices it has not checked
+/// yet (a fuzzed file found one beyond [`check_position_accessors`]).
+fn parse_guarded(bytes: &[u8]) -> Result<gltf::Gltf, String> {
+    match guarded(|| gltf::Gltf::from_slice(bytes)) {
+        Ok(parsed) => parsed.map_err(|e| e.to_string()),
+        Err(why) => Err(format!(
+            "the file refers to something it does not have (the glTF validator stopped: {why})"
+        )),
+    }
+}
+
+/// The `gltf` crate's validator indexes `accessors` with a primitive's POSITION before it
+/// checks that index (and panics on a file whose index is past the end): check those first.
+/// Anything else wrong with the JSON is left for the crate to report.
+fn check_position_accessors(bytes: &[u8], file: &str) -> Result<(), SceneError> {
+    let json: std::borrow::Cow<[u8]> = if bytes.starts_with(b"glTF") {
+        match gltf::Glb::from_slice(bytes) {
+            Ok(glb) => glb.json,
+            Err(_) => return Ok(()),
+        }
+    } else {
+        std::borrow::Cow::Borrowed(bytes)
+    };
+    let Ok(root) = serde_json::from_slice::<serde_json::Value>(&json) else {
+        return Ok(());
+    };
+    let accessors = root["accessors"].as_array().map_or(0, Vec::len);
+    let meshes = root["meshes"]
+        .as_array()
+        .map(Vec::as_slice)
+        .unwrap_or_default();
+    for (m, mesh) in meshes.iter().enumerate() {
+        let primitives = mesh["primitives"]
+            .as_array()
+            .map(Vec::as_slice)
+            .unwrap_or_default();
+        for (p, primitive) in primitives.iter().enumerate() {
+            if let Some(index) = primitive["attributes"]["POSITION"].as_u64()
+                && index >= accessors as u64
+            {
+                return Err(err(
+                    file,
+                    format!(
+                        "mesh {m} primitive {p}: POSITION names accessor {index}, but the file has {accessors} accessor(s)"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Imports a glTF file as it is, without its art-direction sidecar (see [`super::load`]).
 pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
     let shown = path.display().to_string();
@@ -46,9 +127,28 @@ pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
 
 /// Imports a glTF or GLB file's bytes; external files resolve inside `folder`, errors and
 /// warnings name `file`.
+///
+/// The `gltf` crate unwraps some values a malformed file leaves invalid (it validates less
+/// than it reads); the importer checks every such case it knows of first, and a panic from one
+/// it does not is reported as an error naming the file, not as a crash.
 pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene, SceneError> {
-    let gltf = gltf::Gltf::from_slice(bytes)
-        .map_err(|e| err(file, format!("not a valid glTF 2.0 file: {e}")))?;
+    match guarded(|| import_bytes(bytes, folder, file)) {
+        Ok(result) => result,
+        Err(why) => Err(err(
+            file,
+            format!("the importer stopped on something malformed it does not check yet ({why})"),
+        )),
+    }
+}
+
+fn import_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene, SceneError> {
+    let container = if buffers::check_glb(bytes, file)? {
+        "the GLB's JSON chunk is not valid glTF 2.0"
+    } else {
+        "not a valid glTF 2.0 file"
+    };
+    check_position_accessors(bytes, file)?;
+    let gltf = parse_guarded(bytes).map_err(|e| err(file, format!("{container}: {e}")))?;
     let doc = &gltf.document;
     let raw = primitives::raw_json(doc, bytes);
     let buffers = buffers::Buffers::load(&gltf, folder, file)?;
@@ -66,6 +166,12 @@ pub fn load_from_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene,
         file,
     };
     let placed = walk.scene(&scene, &mut warnings)?;
+    if placed.meshes.is_empty() {
+        return Err(err(
+            file,
+            "the scene is empty: none of its nodes places a triangle mesh",
+        ));
+    }
     if placed.meshes.iter().all(|m| m.proxy.is_some()) {
         return Err(err(file, "the scene has no triangle meshes (only proxies)"));
     }

@@ -160,7 +160,7 @@ impl Walk<'_> {
         let mut visited = 0usize;
         while let Some((node, parent, depth, parent_instance)) = stack.pop() {
             visited += 1;
-            if depth > 256 || visited > 1_000_000 {
+            if depth > MAX_DEPTH || visited > 1_000_000 {
                 return Err(err(self.file, "the node hierarchy is too deep or cyclic"));
             }
             let (world, instance) =
@@ -183,9 +183,18 @@ impl Walk<'_> {
         placed: &mut Placed,
         warnings: &mut Vec<String>,
     ) -> Result<(Mat4, usize), SceneError> {
-        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let (local, (translation, rotation, scale)) = local_transform(node, self.file)?;
         let world = parent * local;
-        let (translation, rotation, scale) = node.transform().decomposed();
+        if !world.is_finite() {
+            return Err(err(
+                self.file,
+                format!(
+                    "{}: its world matrix overflows 32-bit floats (the product of its and its \
+                     ancestors' transforms is not finite)",
+                    node_shown(node)
+                ),
+            ));
+        }
         let instance = placed.rig_nodes.len();
         placed.rig_nodes.push(animation::Node {
             gltf_index: node.index(),
@@ -202,7 +211,9 @@ impl Walk<'_> {
             placed.camera_node = Some(instance);
         }
         if let Some(light) = node.light() {
-            placed.lights.push(light_at(&light, world, self.file)?);
+            placed
+                .lights
+                .push(light_at(&light, world, self.file, warnings)?);
         }
         let proxy = proxy(node, warnings);
         if let Some(mesh) = node.mesh() {
@@ -246,6 +257,61 @@ impl Walk<'_> {
     }
 }
 
+/// `node 3 `name``, or `node 3` for a node without a name.
+fn node_shown(node: &gltf::Node) -> String {
+    match node.name() {
+        Some(name) => format!("node {} `{name}`", node.index()),
+        None => format!("node {}", node.index()),
+    }
+}
+
+/// A node's translation, rotation (quaternion xyzw) and scale.
+type Trs = ([f32; 3], [f32; 4], [f32; 3]);
+
+/// A node's local matrix and its translation, rotation and scale, every number finite. JSON
+/// has no NaN, but numbers beyond f32 (1e39) become infinities when read, and a zero
+/// quaternion is no rotation at all; either would reach the vertices as NaN.
+fn local_transform(node: &gltf::Node, file: &str) -> Result<(Mat4, Trs), SceneError> {
+    let bad = |what: String| err(file, format!("{}: {what}", node_shown(node)));
+    match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => {
+            if let Some(k) = matrix.as_flattened().iter().position(|v| !v.is_finite()) {
+                return Err(bad(format!(
+                    "matrix element {k} is {} (beyond 32-bit floats); every element must be finite",
+                    matrix.as_flattened()[k]
+                )));
+            }
+        }
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => {
+            let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+            for (name, values) in [
+                ("translation", &translation[..]),
+                ("rotation", &rotation[..]),
+                ("scale", &scale[..]),
+            ] {
+                if !finite(values) {
+                    return Err(bad(format!(
+                        "{name} {values:?} is not finite (beyond 32-bit floats)"
+                    )));
+                }
+            }
+            let length = glam::Vec4::from_array(rotation).length();
+            if length < 1e-3 {
+                return Err(bad(format!(
+                    "rotation {rotation:?} is not a unit quaternion (length {length})"
+                )));
+            }
+        }
+    }
+    let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+    let decomposed = node.transform().decomposed();
+    Ok((local, decomposed))
+}
+
 /// A node's perspective camera, checked; `None` for no camera or an orthographic one.
 fn camera(node: &gltf::Node, world: Mat4, file: &str) -> Result<Option<PlacedCamera>, SceneError> {
     let Some(cam) = node.camera() else {
@@ -256,24 +322,41 @@ fn camera(node: &gltf::Node, world: Mat4, file: &str) -> Result<Option<PlacedCam
     };
     let yfov = p.yfov();
     let znear = p.znear();
-    if !(yfov.is_finite() && yfov > 0.0 && yfov < std::f32::consts::PI && znear > 0.0) {
+    let zfar = p.zfar();
+    let far_ok = zfar.is_none_or(|far| far.is_finite() && far > znear);
+    if !(yfov.is_finite()
+        && yfov > 0.0
+        && yfov < std::f32::consts::PI
+        && znear.is_finite()
+        && znear > 0.0
+        && far_ok)
+    {
+        let far = zfar.map_or("none".to_string(), |f| f.to_string());
         return Err(err(
             file,
             format!(
-                "camera {}: invalid perspective (yfov {yfov}, znear {znear})",
-                cam.index()
+                "camera {} (on {}): invalid perspective (yfov {yfov}, znear {znear}, zfar {far}); \
+                 it needs 0 < yfov < π, 0 < znear and, when zfar is given, znear < zfar (finite)",
+                cam.index(),
+                node_shown(node)
             ),
         ));
     }
     Ok(Some((world, yfov, znear, p.zfar())))
 }
 
+/// Largest colour × intensity of a light: the largest half float, the format of the targets
+/// the scene pass writes (a brighter light would store infinities there, and 3e38 × 10
+/// overflows even f32 and gives NaN where it meets a zero).
+pub(crate) const MAX_LIGHT_RGB: f32 = 65504.0;
+
 /// A KHR_lights_punctual light placed at `world`; cone angles are clamped to what the scene
-/// pass can evaluate.
+/// pass can evaluate, colour × intensity to [`MAX_LIGHT_RGB`] (with a warning).
 fn light_at(
     light: &gltf::khr_lights_punctual::Light,
     world: Mat4,
     file: &str,
+    warnings: &mut Vec<String>,
 ) -> Result<Light, SceneError> {
     use gltf::khr_lights_punctual::Kind;
     let kind = match light.kind() {
@@ -302,6 +385,21 @@ fn light_at(
             ),
         ));
     }
+    // The product in f64: 3e38 × 10 is finite there, and the clamp brings it back.
+    let product = c.map(|v| f64::from(v) * f64::from(intensity));
+    let color = product.map(|v| v.clamp(0.0, f64::from(MAX_LIGHT_RGB)) as f32);
+    if product
+        .iter()
+        .any(|v| *v > f64::from(MAX_LIGHT_RGB) || *v < 0.0)
+    {
+        warnings.push(format!(
+            "light {}: colour × intensity ({:.3e}, {:.3e}, {:.3e}) clamped to [0, {MAX_LIGHT_RGB}] per channel",
+            light.index(),
+            product[0],
+            product[1],
+            product[2]
+        ));
+    }
     let position = world.transform_point3(Vec3::ZERO);
     let direction = world
         .transform_vector3(Vec3::NEG_Z)
@@ -309,7 +407,7 @@ fn light_at(
         .unwrap_or(Vec3::NEG_Z);
     Ok(Light {
         kind,
-        color: [c[0] * intensity, c[1] * intensity, c[2] * intensity],
+        color,
         range: light.range().filter(|r| r.is_finite() && *r > 0.0),
         position,
         direction,

@@ -3,7 +3,9 @@
 //! a plan's scene passes need; recording only writes the frame uniforms and encodes.
 
 use super::pipelines::ScenePipelines;
-use super::uniforms::{FrameUniform, GpuLight, SHADOW_SIZE, light_matrix, param_color, param_f32};
+use super::uniforms::{
+    FrameUniform, GpuLight, SHADOW_SIZE, light_matrix, light_rgb, param_color, param_f32,
+};
 use super::{SceneGpu, draw};
 use crate::gpu::{Context, GpuError, ScenePass, SceneTarget};
 use crate::graph::ParamValue;
@@ -40,7 +42,7 @@ fn frame_uniform(
         lights[0] = GpuLight {
             position: [0.0, 0.0, 0.0, 0.0],
             direction: [-towards.x, -towards.y, -towards.z, 0.0],
-            color: [intensity, intensity, intensity, 0.0],
+            color: light_rgb([1.0; 3], intensity),
             cone: [1.0, 0.0, 0.0, 0.0],
         };
         1
@@ -62,12 +64,7 @@ fn frame_uniform(
             *slot = GpuLight {
                 position: [p.x, p.y, p.z, kind],
                 direction: [d.x, d.y, d.z, l.range.unwrap_or(0.0)],
-                color: [
-                    l.color[0] * intensity,
-                    l.color[1] * intensity,
-                    l.color[2] * intensity,
-                    0.0,
-                ],
+                color: light_rgb(l.color, intensity),
                 cone: [cone[0], cone[1], 0.0, 0.0],
             };
         }

@@ -89,6 +89,25 @@ pub(super) fn param_f32(params: &BTreeMap<String, ParamValue>, name: &str, defau
         .unwrap_or(default)
 }
 
+/// Largest light colour component the scene pass is given: the largest half float, the
+/// format of its targets (the importer clamps colour × intensity to the same bound with a
+/// warning; this keeps the `light_intensity` factor from pushing it past).
+const MAX_LIGHT_RGB: f32 = 65504.0;
+
+/// A light's colour scaled by the scene node's `light_intensity`, multiplied in f64 and
+/// clamped to [0, MAX_LIGHT_RGB], so that no product is infinite (∞ × 0 is NaN on the GPU).
+pub(super) fn light_rgb(color: [f32; 3], intensity: f32) -> [f32; 4] {
+    let c = color.map(|v| {
+        let v = f64::from(v) * f64::from(intensity);
+        if v.is_nan() {
+            0.0
+        } else {
+            v.clamp(0.0, f64::from(MAX_LIGHT_RGB)) as f32
+        }
+    });
+    [c[0], c[1], c[2], 0.0]
+}
+
 pub(super) fn param_color(
     params: &BTreeMap<String, ParamValue>,
     name: &str,

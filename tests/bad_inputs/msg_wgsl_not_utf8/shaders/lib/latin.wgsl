@@ -1,0 +1,4 @@
+#define_import_path atelier::latin
+
+// °C
+fn latin() -> f32 { return 1.0; }
