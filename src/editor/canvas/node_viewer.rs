@@ -49,6 +49,13 @@ pub(super) struct Viewer<'a> {
 }
 
 impl Viewer<'_> {
+    /// The graph's id of a canvas node, and whether the node is muted.
+    fn node_and_mute(&self, snarl: &Snarl<String>, node: NodeId) -> Option<(String, bool)> {
+        let id = snarl.get_node(node)?.clone();
+        let muted = self.graph.nodes.get(&id).is_some_and(|n| n.muted);
+        Some((id, muted))
+    }
+
     fn far(&self) -> bool {
         self.to_global.scaling < FAR_ZOOM
     }
@@ -108,10 +115,9 @@ impl SnarlViewer<String> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<String>,
     ) {
-        let Some(id) = snarl.get_node(node).cloned() else {
+        let Some((id, muted)) = self.node_and_mute(snarl, node) else {
             return;
         };
-        let muted = self.graph.nodes.get(&id).is_some_and(|n| n.muted);
         if self.far() {
             // Zoomed far out the text is unreadable; a short title keeps big graphs fluid.
             ui.label(&id);
@@ -408,10 +414,9 @@ impl SnarlViewer<String> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<String>,
     ) {
-        let Some(id) = snarl.get_node(node).cloned() else {
+        let Some((id, muted)) = self.node_and_mute(snarl, node) else {
             return;
         };
-        let muted = self.graph.nodes.get(&id).is_some_and(|n| n.muted);
         if ui.button(if muted { "Unmute" } else { "Mute" }).clicked() {
             self.actions.push(CanvasAction::Mute(id.clone(), !muted));
             ui.close();
