@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
 # Regenerates the measured tables of docs/tradeoff.md and docs/performance.md:
-# `bash benchmarks/styles.sh` (about 15 minutes on two CPU cores with lavapipe).
-# For each style graph at 512x512 and 1920x1080: `atelier bench` (per pass, ratios, memory)
-# and `atelier bench --tradeoff` (every tier against reference: table, CSV, plot).
+# `bash benchmarks/styles.sh` (about 25 minutes on two CPU cores with lavapipe).
+# For each style graph at 512x512 and 1920x1080: `atelier bench` (per pass, ratios, memory,
+# encode time, throughput), `atelier bench --tradeoff` (every tier against reference: table,
+# CSV, plot) and `atelier bench --edit` (the latency of a slider on the last node, and for
+# watercolor on one in the middle). Every file written starts with the commit, machine and
+# adapter it was measured on (benchmarks/provenance.sh); run it on a committed tree.
+# Then benchmarks/report.sh assembles docs/tradeoff.md and fills the generated blocks of
+# docs/performance.md.
 # ATELIER=path uses that binary instead of building the release one. `SMOKE=1` (CI): one
 # graph at 32x32, one frame, everything written to a temporary folder (nothing under docs/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source benchmarks/provenance.sh
 atelier=${ATELIER:-}
 if [[ -z "$atelier" ]]; then
     cargo build --release --quiet
@@ -18,9 +24,10 @@ if [[ "${SMOKE:-0}" == 1 ]]; then
     graphs=${GRAPHS:-watercolor} sizes="32x32"
 else
     out=docs/bench
-    graphs=${GRAPHS:-watercolor oil oil_kuwahara charcoal} sizes="512x512 1920x1080"
+    graphs=${GRAPHS:-watercolor oil oil_kuwahara charcoal} sizes=${SIZES:-512x512 1920x1080}
 fi
 mkdir -p "$out"
+stamp=$(provenance "$atelier")
 for graph in $graphs; do
     for size in $sizes; do
         dir="$out/${graph}_$size"
@@ -28,8 +35,19 @@ for graph in $graphs; do
         frames=10
         [[ $size == 1920x1080 ]] && frames=3
         [[ "${SMOKE:-0}" == 1 ]] && frames=1
-        "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$frames" > "$dir/bench.md"
+        { echo "$stamp"; echo; "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$frames"; } > "$dir/bench.md"
         "$atelier" bench "graphs/$graph.ron" --size "$size" --tradeoff --frames "$frames" -o "$dir" > /dev/null
+        { echo "$stamp"; echo; cat "$dir/tradeoff.md"; } > "$dir/tradeoff.md.new"
+        mv "$dir/tradeoff.md.new" "$dir/tradeoff.md"
+        edits="lighting.shading"
+        [[ $graph == watercolor ]] && edits="lighting.shading darken.intensity"
+        {
+            echo "$stamp"
+            for edit in $edits; do
+                echo
+                "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$((frames * 2))" --warmup 1 --edit "$edit"
+            done
+        } > "$dir/edit.md"
         echo "wrote $dir"
     done
 done
@@ -39,7 +57,9 @@ if [[ "${SMOKE:-0}" == 1 ]]; then
     for graph in $graphs; do
         grep -q "^## $graph at " "$out/tradeoff.md" || { echo "no $graph in the report" >&2; exit 1; }
         grep -q "^| $graph | " "$out/summary.md" || { echo "no $graph in the summary" >&2; exit 1; }
+        grep -q "^| $graph | .* | lighting.shading | " "$out/edits.md" || { echo "no $graph in the edit table" >&2; exit 1; }
     done
+    grep -q "^Measured at commit " "$out/summary.md" || { echo "the summary names no commit" >&2; exit 1; }
     echo "smoke ok"
 else
     bash benchmarks/report.sh

@@ -225,7 +225,12 @@ pub struct Renderer {
     art_overrides: HashMap<PathBuf, (u64, scene::art::SceneArt)>,
     art_generation: u64,
     images: HashMap<ImageKey, (Option<SystemTime>, TargetImage)>,
+    /// The pass cache's memory budget in bytes (`None`: no pass cache).
+    pass_cache: Option<u64>,
 }
+
+/// The pass cache's default budget: plans whose targets fit it each keep their own texture.
+pub const PASS_CACHE_BUDGET: u64 = 512 << 20;
 
 /// A decoded image's cache key: its path and the size it was decoded at (0x0: its own).
 type ImageKey = (PathBuf, u32, u32);
@@ -336,7 +341,19 @@ impl Renderer {
             art_overrides: HashMap::new(),
             art_generation: 0,
             images: HashMap::new(),
+            pass_cache: None,
         }
+    }
+
+    /// Keeps what passes wrote between renders and re-runs only the passes whose inputs,
+    /// parameters, scene or size changed (`None`: every render runs every pass). A plan whose
+    /// targets fit `budget` bytes gets a texture per target ([`Plan::keep_targets`]), so an
+    /// edit re-runs only what is downstream of it; a larger plan stays pooled and keeps only
+    /// the targets no later pass overwrote. For interactive and sequence rendering; a
+    /// benchmark of whole frames leaves it off.
+    pub fn set_pass_cache(&mut self, budget: Option<u64>) {
+        self.pass_cache = budget;
+        self.executor.set_pass_cache(budget.is_some());
     }
 
     /// Drops uploaded scenes and images so the next render reads them from disk again
@@ -366,6 +383,7 @@ impl Renderer {
         if let Some(why) = self.ctx.lost() {
             let ctx = Context::new_headless()?;
             self.executor = Executor::new(&ctx);
+            self.executor.set_pass_cache(self.pass_cache.is_some());
             self.scene_pipelines = ScenePipelines::new(&ctx);
             self.ctx = ctx;
             self.scenes.clear();
@@ -486,8 +504,9 @@ impl Renderer {
         request: &RenderRequest,
         plan: &Plan,
     ) -> Result<FrameStats, RenderError> {
+        // The caller reads the targets with its own plan: its textures stay as they are.
         let mut resolved = plan.clone();
-        self.execute_resolving(project, graph, request, &mut resolved)
+        self.execute_frames(project, graph, request, &mut resolved, 1)
     }
 
     /// Loads (or reuses) the scene a plan renders, applies its art direction and poses it at
@@ -696,6 +715,12 @@ impl Renderer {
         request: &RenderRequest,
         plan: &mut Plan,
     ) -> Result<FrameStats, RenderError> {
+        if let Some(budget) = self.pass_cache
+            && !plan.targets_kept
+            && plan.memory_bytes_without_reuse <= budget
+        {
+            plan.keep_targets();
+        }
         self.execute_frames(project, graph, request, plan, 1)
     }
 

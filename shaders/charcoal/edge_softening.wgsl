@@ -25,7 +25,8 @@ fn tap(uv: vec2<f32>, k: i32, dir: vec2<f32>) -> vec2<f32> {
 
 @fragment
 fn fs_horizontal(@location(0) uv: vec2<f32>) -> Outputs {
-    let dir = vec2<f32>(frame.texel.x, 0.0);
+    // MNPR's taps are pixels of the render: a tier at another scale spaces them by it.
+    let dir = vec2<f32>(frame.texel.x, 0.0) * frame.scale;
     var c = vec4<f32>(0.0);
     var m = 0.0;
     for (var k = -7; k <= 7; k = k + 1) {
@@ -39,7 +40,7 @@ fn fs_horizontal(@location(0) uv: vec2<f32>) -> Outputs {
 
 @fragment
 fn fs_vertical(@location(0) uv: vec2<f32>) -> Outputs {
-    let dir = vec2<f32>(0.0, frame.texel.y);
+    let dir = vec2<f32>(0.0, frame.texel.y) * frame.scale;
     var c = vec4<f32>(0.0);
     var m = 0.0;
     for (var k = -7; k <= 7; k = k + 1) {

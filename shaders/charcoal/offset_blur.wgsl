@@ -3,6 +3,7 @@
 
 struct Params {
     reach: f32,
+    extent: f32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -10,8 +11,10 @@ struct Params {
 @group(0) @binding(2) var depth: texture_2d<f32>;
 @group(0) @binding(3) var horizontal: texture_2d<f32>;
 
-// MNPR always takes 81 taps; the radius only sets sigma.
+// MNPR always takes 81 taps; the radius only sets sigma. At the default reach (sigma 15 px)
+// 40 taps each way reach 2.7 sigma: `extent` (the `reference` tier) reaches further.
 const TAPS: i32 = 40;
+const MAX_TAPS: i32 = 160;
 
 // (mixing, smudging) as a pass reads them: abstraction (b, r), or the horizontal result (r, g).
 fn controls(t: texture_2d<f32>, uv: vec2<f32>, from_abstraction: bool) -> vec2<f32> {
@@ -28,7 +31,11 @@ fn spread(src: texture_2d<f32>, from_abstraction: bool, uv: vec2<f32>, dir: vec2
     let here = load_uv(depth, uv).r;
     var sum = vec2<f32>(0.0);
     var total = 0.0;
-    for (var k = -TAPS; k <= TAPS; k = k + 1) {
+    var taps = TAPS;
+    if (params.extent > 0.0) {
+        taps = clamp(i32(ceil(params.extent * sigma)), TAPS, MAX_TAPS);
+    }
+    for (var k = -taps; k <= taps; k = k + 1) {
         let p = clamp(uv + f32(k) * dir, vec2<f32>(0.0), vec2<f32>(1.0));
         let other = controls(src, p, from_abstraction);
         let front = here > load_uv(depth, p).r;

@@ -3,6 +3,7 @@
 
 struct Params {
     reach: f32,
+    extent: f32,
 };
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -17,9 +18,11 @@ fn blur(src: texture_2d<f32>, uv: vec2<f32>, dir: vec2<f32>) -> vec4<f32> {
     let mixing = clamp(load_uv(offset, uv).r, -1.0, 1.0);
     let radius = clamp(i32((2.0 - mixing) * params.reach * frame.scale), 1, MAX_RADIUS);
     let sigma = 0.5 * f32(radius);
+    // MNPR's kernel stops at the radius, 2 sigma; `extent` (in sigmas) reaches further.
+    let reach = clamp(i32(ceil(0.5 * clamp(params.extent, 2.0, 4.0) * f32(radius))), 1, 2 * MAX_RADIUS);
     var sum = load_uv(src, uv);
     var total = 1.0;
-    for (var o = 1; o < radius; o = o + 1) {
+    for (var o = 1; o < reach; o = o + 1) {
         let x = f32(o);
         let w = exp(-0.5 * x * x / (sigma * sigma));
         let a = clamp(uv + x * dir, vec2<f32>(0.0), vec2<f32>(1.0));

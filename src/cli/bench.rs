@@ -36,6 +36,11 @@ pub struct BenchArgs {
     /// time (its bytes read and written at that bandwidth) and measured / floor.
     #[arg(long, value_name = "GBPS", value_parser = parse_bandwidth)]
     bandwidth: Option<f64>,
+    /// Time a change of one number parameter (`node.param`) with the pass cache, as a slider
+    /// in the editor: against the GPU time of the passes downstream of the node and against
+    /// a whole frame.
+    #[arg(long, value_name = "NODE.PARAM", value_parser = SocketRef::parse, conflicts_with = "tradeoff")]
+    edit: Option<SocketRef>,
 }
 
 fn parse_bandwidth(text: &str) -> Result<f64, String> {
@@ -57,6 +62,29 @@ pub(super) fn run(project: Option<&Path>, args: &BenchArgs) -> anyhow::Result<Ex
     let mut renderer = Renderer::new_headless()?;
     if args.tradeoff {
         tradeoff(args, &mut renderer, &project, &loaded)?;
+    } else if let Some(edit) = &args.edit {
+        let request = crate::render::RenderRequest {
+            width: args.frame.size.0,
+            height: args.frame.size.1,
+            tier: args.frame.quality,
+            target: args.target.clone(),
+            ..Default::default()
+        };
+        let report = crate::bench::bench_edit(
+            &mut renderer,
+            &project,
+            &loaded,
+            &request,
+            edit,
+            args.warmup,
+            args.frames,
+        )
+        .map_err(anyhow::Error::msg)?;
+        if args.json {
+            println!("{}", serde_json::to_string(&report)?);
+        } else {
+            print!("{}", report.markdown());
+        }
     } else {
         measure(args, &mut renderer, &project, &loaded)?;
     }

@@ -3,6 +3,7 @@
 //! parser, the dispatch and the one place where an error becomes an exit status; every failure
 //! prints what, where and why, and exits non-zero.
 
+mod arrange;
 mod bench;
 mod check;
 mod ci;
@@ -12,6 +13,7 @@ mod look;
 mod render;
 mod watch;
 
+pub use arrange::ArrangeArgs;
 pub use bench::BenchArgs;
 pub use check::CheckArgs;
 pub use ci::CiArgs;
@@ -80,6 +82,9 @@ pub enum Command {
     /// pixels of its depth target. Exit 1 when a file cannot be read or the files do not go
     /// together, 2 on bad arguments.
     Look(LookArgs),
+    /// Lay graph files out for the editor: layers from the sources, few crossings, wrapped
+    /// into bands that fit a view of `--aspect`; saves each atomically (positions only).
+    Arrange(ArrangeArgs),
 }
 
 /// Bad input of `compare` and `ci`: nothing was compared, so the exit status is 2 (every other
@@ -123,6 +128,7 @@ fn dispatch(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(args),
         Command::Ci(args) => ci::run(project, args),
         Command::Look(args) => look::run(args),
+        Command::Arrange(args) => arrange::run(args),
     }
 }
 

@@ -231,6 +231,8 @@ fn render_sequence(
     {
         bar.set_style(style);
     }
+    // Passes that depend on neither time nor the scene (the paper) run once.
+    renderer.set_pass_cache(Some(crate::render::PASS_CACHE_BUDGET));
     let started = std::time::Instant::now();
     for frame in range.frames() {
         let path = crate::sequence::frame_path(pattern, frame);

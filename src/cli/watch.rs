@@ -50,7 +50,12 @@ pub(super) fn run(project: Option<&Path>, args: &WatchArgs) -> anyhow::Result<Ex
             scene: session.scene.clone(),
             ..Default::default()
         },
-        renderer: Renderer::new_headless()?,
+        renderer: {
+            // A saved edit re-runs only the passes it changes.
+            let mut r = Renderer::new_headless()?;
+            r.set_pass_cache(Some(crate::render::PASS_CACHE_BUDGET));
+            r
+        },
         session,
         output,
     };

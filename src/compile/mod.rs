@@ -23,7 +23,7 @@ pub use emit::uniform_bytes;
 pub use errors::{CompileError, CompileErrors};
 pub use plan::{
     Elided, MaterialOverride, PassOp, PassRead, PassTraffic, PassWrite, Plan, PlanOutput, PlanPass,
-    Resource, SceneRelative, Slot,
+    Resource, SceneRelative, Slot, TierChange,
 };
 
 use crate::graph::{Graph, ParamValue, SocketRef};
@@ -98,7 +98,45 @@ pub fn compile(
     // 5–6. Passes and target versions with their lifetimes, then pooled slots.
     let mut plan = emit::expand(&active, &tables, &needs, &order, request);
     plan.assign_slots();
+    plan.tier_changes = tier_changes(&plan, registry);
     Ok(plan)
+}
+
+/// The overrides of the plan's tier in the descriptors of the nodes it runs.
+fn tier_changes(plan: &Plan, registry: &Registry) -> Vec<plan::TierChange> {
+    let mut seen = std::collections::BTreeSet::new();
+    let mut changes = Vec::new();
+    for pass in &plan.passes {
+        if !seen.insert(pass.node.as_str()) {
+            continue;
+        }
+        let Some(o) = registry
+            .get(&pass.kind)
+            .and_then(|k| k.desc.tiers.get(&plan.tier))
+        else {
+            continue;
+        };
+        let mut list: Vec<String> = o.params.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        if let Some(scale) = o.scale {
+            list.push(format!("scale {scale}"));
+        }
+        list.extend(o.precision.iter().map(|(t, p)| {
+            let format = match p {
+                crate::registry::Precision::Full => "f32",
+                crate::registry::Precision::Half => "f16",
+                crate::registry::Precision::Default => "its own format",
+            };
+            format!("`{t}` at {format}")
+        }));
+        if !list.is_empty() {
+            changes.push(plan::TierChange {
+                node: pass.node.clone(),
+                kind: pass.kind.clone(),
+                changes: list,
+            });
+        }
+    }
+    changes
 }
 
 /// Both sides within 1..=[`MAX_SIZE`].

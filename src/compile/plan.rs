@@ -138,6 +138,15 @@ pub struct MaterialOverride {
     pub mix: f64,
 }
 
+/// What the plan's tier changed in one node: the descriptor's overrides for that tier.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TierChange {
+    pub node: String,
+    pub kind: String,
+    /// `param = value`, `scale 0.5`, `target f32`, in the descriptor's order.
+    pub changes: Vec<String>,
+}
+
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Plan {
     pub tier: Tier,
@@ -159,6 +168,10 @@ pub struct Plan {
     pub scene_relative: Vec<SceneRelative>,
     /// The style's material overrides that change the objects, per `scene` node.
     pub material_overrides: Vec<MaterialOverride>,
+    /// The nodes the tier changes, and how (`check --plan`).
+    pub tier_changes: Vec<TierChange>,
+    /// Every resource has its own texture ([`Plan::keep_targets`]).
+    pub targets_kept: bool,
 }
 
 /// Bytes a pass moves through memory at the plan's size: every texel of every target it reads
@@ -204,6 +217,15 @@ impl Plan {
         self.slots = super::slots::assign(&mut self.resources, self.passes.len());
         self.memory_bytes = self.slots.iter().map(|s| s.bytes).sum();
         self.memory_bytes_without_reuse = self.resources.iter().map(Resource::bytes).sum();
+    }
+
+    /// Gives every resource its own texture, so each target still holds what it last held
+    /// after the frame: what lets the executor's pass cache skip passes whose inputs did not
+    /// change. Costs [`Plan::memory_bytes_without_reuse`] instead of the pooled figure.
+    pub fn keep_targets(&mut self) {
+        self.slots = super::slots::own(&mut self.resources);
+        self.memory_bytes = self.memory_bytes_without_reuse;
+        self.targets_kept = true;
     }
 
     /// Human-readable pass list, culled nodes and memory figures (`atelier check --plan`).
@@ -297,6 +319,19 @@ impl Plan {
                 } else {
                     o.join(", ")
                 }
+            );
+        }
+        if self.tier_changes.is_empty() {
+            let _ = writeln!(s, "{} tier changes: nothing", self.tier);
+        }
+        for c in &self.tier_changes {
+            let _ = writeln!(
+                s,
+                "{} tier changes `{}` [{}]: {}",
+                self.tier,
+                c.node,
+                c.kind,
+                c.changes.join(", ")
             );
         }
         let _ = writeln!(

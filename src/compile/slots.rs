@@ -50,6 +50,24 @@ pub(super) fn assign(resources: &mut [Resource], pass_count: usize) -> Vec<Slot>
     slots
 }
 
+/// One slot per resource: nothing shares a texture, so every target still holds its last
+/// contents after the frame (what the executor's pass cache keeps between renders).
+pub(super) fn own(resources: &mut [Resource]) -> Vec<Slot> {
+    resources
+        .iter_mut()
+        .enumerate()
+        .map(|(i, res)| {
+            res.slot = i;
+            Slot {
+                format: res.format,
+                width: res.width,
+                height: res.height,
+                bytes: res.bytes(),
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,6 +138,14 @@ mod tests {
         let mut resources = vec![target(0, 2), target(1, 1)];
         assign(&mut resources, 2);
         assert_ne!(resources[0].slot, resources[1].slot);
+    }
+
+    #[test]
+    fn own_slots_share_nothing() {
+        let mut resources = vec![target(0, 0), target(1, 1), target(2, 2)];
+        let slots = own(&mut resources);
+        assert_eq!(slots_of(&resources), [0, 1, 2]);
+        assert_eq!(slots.len(), 3);
     }
 
     #[test]

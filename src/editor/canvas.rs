@@ -8,7 +8,7 @@ mod node_viewer;
 
 use crate::graph::{Frame, Graph, SocketRef};
 use crate::registry::{Registry, SocketType};
-use egui::{Color32, Pos2, Rect, Ui, emath::TSTransform};
+use egui::{Color32, Pos2, Rect, Stroke, Ui, emath::TSTransform};
 use egui_snarl::ui::{SnarlStyle, SnarlWidget};
 use egui_snarl::{InPinId, NodeId, OutPinId, Snarl};
 use node_viewer::Viewer;
@@ -37,6 +37,8 @@ pub enum CanvasAction {
     View(SocketRef),
     Focus(String),
     Mute(String, bool),
+    /// Shows (true) or hides a node's thumbnail (editor state, not saved in the graph).
+    Thumbnail(String, bool),
     Remove(Vec<String>),
 }
 
@@ -69,6 +71,12 @@ pub struct NodeDecor {
     pub thumbnails: BTreeMap<String, egui::TextureId>,
     /// Error badges: node → message.
     pub errors: BTreeMap<String, String>,
+    /// Nodes that cannot run yet (a required input unconnected): node → why, drawn quietly.
+    pub incomplete: BTreeMap<String, String>,
+    /// The node find or the error count jumped to, outlined.
+    pub focused: Option<String>,
+    /// Nodes whose thumbnail is switched off.
+    pub hidden_thumbnails: BTreeSet<String>,
     /// The socket in the viewport.
     pub viewed: Option<SocketRef>,
     pub thumbnail_size: egui::Vec2,
@@ -134,6 +142,33 @@ impl Canvas {
     /// A graph-space point on screen (as of the last frame).
     pub fn to_screen(&self, p: Pos2) -> Pos2 {
         self.to_global * p
+    }
+
+    /// The graph point at the middle of the canvas (as of the last frame): where a node added
+    /// from the palette goes, so it lands in view.
+    pub fn view_center(&self) -> Pos2 {
+        let screen = self
+            .screen
+            .unwrap_or(Rect::from_min_size(Pos2::ZERO, egui::vec2(800.0, 600.0)));
+        self.to_global.inverse() * screen.center()
+    }
+
+    /// Width / height of the canvas on screen (as of the last frame).
+    pub fn aspect(&self) -> f32 {
+        self.screen
+            .map_or(4.0 / 3.0, |r| r.width() / r.height().max(1.0))
+    }
+
+    /// The current zoom (graph → screen scale).
+    pub fn zoom(&self) -> f32 {
+        self.to_global.scaling
+    }
+
+    /// Brings `node` (at graph position `pos`) to the middle of the canvas, zooming in to a
+    /// readable scale when the view is further out (find node, the error count).
+    pub fn jump_to(&mut self, pos: (f32, f32)) {
+        let center = Pos2::new(pos.0, pos.1) + NODE_EXTENT / 2.0;
+        self.look_at(center, self.zoom().max(OPEN_ZOOM));
     }
 
     /// Forces a rebuild of the widget state on the next frame (kinds reloaded).
@@ -425,9 +460,81 @@ impl Canvas {
             }
             actions.push(CanvasAction::Move(moved));
         }
+        self.minimap(ui, graph, screen, decor);
         actions
     }
+
+    /// The whole graph small in the canvas's corner, with the part in view outlined; a click
+    /// or drag there moves the view.
+    fn minimap(&mut self, ui: &Ui, graph: &Graph, screen: Rect, decor: &NodeDecor) {
+        let mut bounds = Rect::NOTHING;
+        for n in graph.nodes.values() {
+            bounds = bounds.union(Rect::from_min_size(
+                Pos2::new(n.pos.0, n.pos.1),
+                NODE_EXTENT,
+            ));
+        }
+        if graph.nodes.len() < 2 || !bounds.is_positive() {
+            return;
+        }
+        let view = self.to_global.inverse() * screen;
+        let shown = bounds.union(view);
+        let size = MINIMAP_SIZE;
+        let scale = (size.x / shown.width()).min(size.y / shown.height());
+        let map_size = shown.size() * scale;
+        let corner = screen.right_bottom() - map_size - egui::vec2(8.0, 8.0);
+        let map = Rect::from_min_size(corner, map_size);
+        let to_map = |p: Pos2| corner + (p - shown.min) * scale;
+        let to_graph = |p: Pos2| shown.min + (p - corner) / scale;
+        let mut jump = None;
+        egui::Area::new(egui::Id::new("atelier.minimap"))
+            .order(egui::Order::Foreground)
+            .fixed_pos(corner)
+            .show(ui.ctx(), |ui| {
+                let (rect, response) =
+                    ui.allocate_exact_size(map.size(), egui::Sense::click_and_drag());
+                response.widget_info(|| {
+                    egui::WidgetInfo::labeled(egui::WidgetType::Other, true, "minimap")
+                });
+                let painter = ui.painter_at(rect.expand(1.0));
+                painter.rect_filled(rect, 2.0, Color32::from_black_alpha(170));
+                for (id, n) in &graph.nodes {
+                    let r = Rect::from_min_size(Pos2::new(n.pos.0, n.pos.1), NODE_EXTENT);
+                    let color = if decor.errors.contains_key(id) {
+                        Color32::from_rgb(220, 60, 40)
+                    } else if decor.focused.as_ref() == Some(id) {
+                        Color32::from_rgb(90, 170, 250)
+                    } else {
+                        Color32::from_gray(150)
+                    };
+                    painter.rect_filled(
+                        Rect::from_min_max(to_map(r.min), to_map(r.max)),
+                        1.0,
+                        color,
+                    );
+                }
+                painter.rect_stroke(
+                    Rect::from_min_max(to_map(view.min), to_map(view.max)),
+                    1.0,
+                    Stroke::new(1.0, Color32::WHITE),
+                    egui::StrokeKind::Inside,
+                );
+                if (response.clicked() || response.dragged())
+                    && let Some(p) = response.interact_pointer_pos()
+                {
+                    jump = Some(to_graph(p));
+                }
+                response.on_hover_text("the whole graph; click or drag to move the view");
+            });
+        if let Some(center) = jump {
+            let zoom = self.zoom();
+            self.look_at(center, zoom);
+        }
+    }
 }
+
+/// The minimap's largest extent on screen (points).
+const MINIMAP_SIZE: egui::Vec2 = egui::vec2(180.0, 130.0);
 
 /// Below this zoom the canvas draws nodes without socket names, buttons or thumbnails.
 const FAR_ZOOM: f32 = 0.4;
@@ -451,7 +558,7 @@ const OPEN_ZOOM: f32 = 0.6;
 const OUTPUT_PIN_ROOM: f32 = 22.0;
 
 /// A generous node box (graph points) for culling and fitting; real nodes are smaller.
-const NODE_EXTENT: egui::Vec2 = egui::vec2(260.0, 290.0);
+pub(super) const NODE_EXTENT: egui::Vec2 = egui::vec2(260.0, 290.0);
 
 /// Nodes this far outside the view (graph points) are still handed to the widget, so a pan
 /// never shows a node appearing.

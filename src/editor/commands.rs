@@ -21,10 +21,16 @@ pub(super) enum Action {
     Art(ArtAction),
     Save,
     Open(PathBuf),
+    /// Quit (Ctrl+Q), after asking about unsaved edits.
+    Quit,
     Undo,
     Redo,
     OpenPalette,
-    /// A kind picked in the palette window, placed beside the right-most node.
+    /// Find node (Ctrl+F).
+    OpenFind,
+    /// Brings a node to the middle of the canvas and into the inspector.
+    JumpTo(String),
+    /// A kind picked in the palette window, placed in the middle of the view.
     AddFromPalette(String),
     Fit,
     Arrange,
@@ -40,6 +46,8 @@ pub(super) enum Action {
     Paste(String),
     /// Back to what the graph's output shows.
     ShowOutput,
+    /// Range the viewed target's values into the picture (the viewer's "auto").
+    AutoRange,
     /// Something the render depends on changed (tier, thumbnails, view, the orbit, time).
     Rerender,
     AcceptRecovery,
@@ -88,18 +96,29 @@ impl EditorApp {
             Action::Shelf(a) => self.shelf_action(a),
             Action::Art(a) => self.art_action(a),
             Action::Save => self.save(),
-            Action::Open(path) => self.open(&path),
+            Action::Open(path) => self.replace_asking(super::prompt::Replacing::Open(path)),
+            Action::Quit => self.replace_asking(super::prompt::Replacing::Quit),
             Action::Undo => self.undo(),
             Action::Redo => self.redo(),
             Action::OpenPalette => self.panels.palette_open = true,
+            Action::OpenFind => self.panels.find_open = true,
+            Action::JumpTo(id) => {
+                if let Some(node) = self.doc.graph().nodes.get(&id) {
+                    self.canvas.jump_to(node.pos);
+                    self.focus = Some(id);
+                }
+            }
             Action::AddFromPalette(kind) => {
-                let g = self.doc.graph();
-                let x = g.nodes.values().map(|n| n.pos.0).fold(0.0, f32::max) + 260.0;
-                let y = g.nodes.values().map(|n| n.pos.1).next().unwrap_or(0.0);
-                self.add_node(&kind, (x, y));
+                let at = self.canvas.view_center() - super::canvas::NODE_EXTENT / 2.0;
+                self.add_node(&kind, (at.x, at.y));
             }
             Action::Fit => self.canvas.fit(self.doc.graph()),
-            Action::Arrange => self.layout(None, edit::arrange),
+            Action::Arrange => {
+                // Wrapped to fit the canvas as it is now, then shown whole.
+                let aspect = self.canvas.aspect();
+                self.layout(None, |g| crate::graph::layout::arrange_in(g, aspect));
+                self.canvas.fit(self.doc.graph());
+            }
             Action::AddFrame(nodes) => self.add_frame(&nodes),
             Action::RenameFrame(i, name) => {
                 self.apply(Some(&format!("frame:{i}")), |g, _| {
@@ -125,7 +144,11 @@ impl EditorApp {
                 self.paste(&text);
             }
             Action::ShowOutput => {
-                self.preview.viewed = None;
+                self.set_viewed(None);
+                self.changed();
+            }
+            Action::AutoRange => {
+                self.preview.auto_range = true;
                 self.changed();
             }
             Action::Rerender => self.changed(),
@@ -364,11 +387,19 @@ impl EditorApp {
                 self.layout(Some("move frame"), |g| edit::move_frame(g, i, delta))
             }
             CanvasAction::View(r) => {
-                self.preview.viewed = Some(r);
+                self.set_viewed(Some(r));
                 self.changed();
             }
             CanvasAction::Focus(id) => self.focus = Some(id),
             CanvasAction::Mute(id, muted) => self.set_muted(&id, muted),
+            CanvasAction::Thumbnail(id, shown) => {
+                if shown {
+                    self.preview.hidden_thumbnails.remove(&id);
+                } else {
+                    self.preview.hidden_thumbnails.insert(id);
+                }
+                self.changed();
+            }
             CanvasAction::Remove(ids) => self.remove_nodes(&ids),
         }
     }

@@ -253,6 +253,14 @@ impl Document {
         Ok(())
     }
 
+    /// Treats what is in memory as saved without writing it: the user discarded the edits and
+    /// the document is about to be replaced (another graph opens, or the editor quits), so
+    /// no autosave keeps them.
+    pub fn forget_edits(&mut self) {
+        self.saved = self.current_fingerprint();
+        self.saved_art = self.art.clone();
+    }
+
     /// Saves the art direction to the scene's sidecar (atomically; none left: removed).
     pub fn save_art(&mut self) -> Result<(), String> {
         let Some(path) = &self.art_path else {

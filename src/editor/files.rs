@@ -29,6 +29,12 @@ pub(super) struct Files {
     last_autosave: Instant,
     /// Set when a close was requested (unsaved edits are then in the recovery file).
     close_requested: bool,
+    /// What waits for the answer to "save the edits?" (`super::prompt`).
+    pub(super) pending: Option<super::prompt::Replacing>,
+    /// Quit was allowed: close the window on the next frame.
+    pub(super) quit: bool,
+    /// The window is closing with the user's consent.
+    pub(super) closing: bool,
 }
 
 impl Files {
@@ -39,6 +45,9 @@ impl Files {
             autosave_every,
             last_autosave: Instant::now(),
             close_requested: false,
+            pending: None,
+            quit: false,
+            closing: false,
         }
     }
 }
@@ -74,7 +83,16 @@ impl EditorApp {
         }
     }
 
-    /// Opens another graph; unsaved edits of the current one stay in its recovery file.
+    /// Removes the current graph's recovery files (its edits were discarded on purpose).
+    pub(super) fn forget_recovery(&mut self) {
+        if let Some(dir) = &self.files.recovery_dir {
+            remove_if_there(&recovery::file_for(dir, self.doc.path()));
+            remove_if_there(&recovery::art_file_for(dir, self.doc.path()));
+        }
+    }
+
+    /// Opens another graph (callers ask first about unsaved edits: `super::prompt`); what is
+    /// unsaved of the current one stays in its recovery file.
     pub fn open(&mut self, path: &Path) {
         self.autosave_now();
         let root = self.session.project.root.clone();
@@ -249,7 +267,8 @@ impl EditorApp {
         }
     }
 
-    /// A close request: unsaved edits stay in the recovery file, so nothing is lost.
+    /// A close request: unsaved edits stay in the recovery file, so nothing is lost (after a
+    /// Discard there are none).
     pub fn on_close(&mut self) {
         if !self.files.close_requested {
             self.files.close_requested = true;
@@ -288,9 +307,25 @@ impl EditorApp {
         }
     }
 
+    /// Applies a preset; one of another graph opens that graph, after asking about unsaved
+    /// edits of this one.
+    pub fn apply_preset(&mut self, file: &Path) {
+        let other = crate::preset::load(file)
+            .ok()
+            .and_then(|p| p.graph_path(file))
+            .is_some_and(|graph| {
+                std::fs::canonicalize(graph).ok() != std::fs::canonicalize(self.doc.path()).ok()
+            });
+        if other {
+            self.replace_asking(super::prompt::Replacing::Preset(file.to_path_buf()));
+        } else {
+            self.apply_preset_here_or_there(file);
+        }
+    }
+
     /// Sets the style parameters a preset names (one undo step), opening its graph first when
     /// it is another one. Values for parameters the graph does not expose are reported.
-    pub fn apply_preset(&mut self, file: &Path) {
+    pub(super) fn apply_preset_here_or_there(&mut self, file: &Path) {
         let preset = match crate::preset::load(file) {
             Ok(p) => p,
             Err(e) => return self.log(LogLevel::Error, e.to_string()),

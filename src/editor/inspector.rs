@@ -186,14 +186,22 @@ fn in_use_note(ui: &mut egui::Ui, in_use: &[SceneRelative], node: &str, param: &
     }
 }
 
-/// The parameters of one node; returns the changes made this frame. `in_use`: the
-/// scene-relative values of the last render.
+/// Whether a parameter shows under the inspector's filter: its name, label or (for a style
+/// parameter) the node and parameter it drives contain the filter text, case-insensitively.
+pub fn passes_filter(filter: &str, texts: &[&str]) -> bool {
+    let f = filter.trim().to_lowercase();
+    f.is_empty() || texts.iter().any(|t| t.to_lowercase().contains(&f))
+}
+
+/// The parameters of one node that pass `filter`; returns the changes made this frame.
+/// `in_use`: the scene-relative values of the last render.
 pub fn node_params(
     ui: &mut egui::Ui,
     graph: &Graph,
     registry: &Registry,
     id: &str,
     in_use: &[SceneRelative],
+    filter: &str,
 ) -> Vec<Change> {
     let mut changes = Vec::new();
     let Some(node) = graph.nodes.get(id) else {
@@ -218,7 +226,11 @@ pub fn node_params(
     if d.params.is_empty() {
         ui.label("no parameters");
     }
-    for p in &d.params {
+    for p in d
+        .params
+        .iter()
+        .filter(|p| passes_filter(filter, &[&p.name, &p.label]))
+    {
         let value = node.params.get(&p.name).unwrap_or(&p.default);
         let target = format!("{id}.{}", p.name);
         let driven = graph
@@ -256,15 +268,22 @@ pub fn node_params(
     changes
 }
 
-/// The graph's exposed parameters (style globals), as sliders over their ranges.
+/// The graph's exposed parameters (style globals) that pass `filter`, as sliders over their
+/// ranges.
 pub fn exposed_params(
     ui: &mut egui::Ui,
     graph: &Graph,
     registry: &Registry,
     in_use: &[SceneRelative],
+    filter: &str,
 ) -> Vec<Change> {
     let mut changes = Vec::new();
-    for (name, e) in &graph.exposed {
+    let shown = graph.exposed.iter().filter(|(name, e)| {
+        passes_filter(filter, &[name, &name.replace('_', " "), &e.node, &e.param])
+    });
+    let mut any = false;
+    for (name, e) in shown {
+        any = true;
         // The bound parameter's descriptor gives the widget; the exposed range wins.
         let desc = graph
             .nodes
@@ -292,6 +311,9 @@ pub fn exposed_params(
             }
         });
         in_use_note(ui, in_use, &e.node, &e.param);
+    }
+    if !any && !graph.exposed.is_empty() {
+        ui.label(format!("no style parameter matches “{}”", filter.trim()));
     }
     changes
 }

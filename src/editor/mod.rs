@@ -15,16 +15,19 @@
 //! ```
 
 pub mod art;
+pub mod breakdown;
 pub mod camera;
 pub mod canvas;
 mod commands;
 pub mod document;
 mod files;
+pub mod find;
 pub mod inspector;
 pub mod palette;
 mod panels;
 pub mod presets;
 mod preview;
+pub mod prompt;
 pub mod recovery;
 mod state;
 pub mod timeline;

@@ -23,6 +23,13 @@ const FRAME_TIMES: usize = 240;
 pub(super) struct Panels {
     pub(super) palette_open: bool,
     palette_search: String,
+    /// Find node (Ctrl+F).
+    pub(super) find_open: bool,
+    find_search: String,
+    /// The inspector's parameter filter.
+    pub(super) param_filter: String,
+    /// The breakdown's rows as last shown, so a muted pass keeps its place.
+    breakdown_rows: Vec<super::breakdown::Row>,
     /// The toolbar's "Open…" field.
     open_path: String,
     /// The style preset shelf.
@@ -44,6 +51,10 @@ impl Panels {
         Panels {
             palette_open: false,
             palette_search: String::new(),
+            find_open: false,
+            find_search: String::new(),
+            param_filter: String::new(),
+            breakdown_rows: Vec::new(),
             open_path: String::new(),
             shelf: Shelf::new(project_root),
             timeline: Timeline::default(),
@@ -94,10 +105,12 @@ impl EditorApp {
             .show(ui, |ui| self.canvas_ui(ui))
             .inner;
         self.act(ctx, actions);
-        let actions = self.palette_window(ctx);
+        let mut actions = self.palette_window(ctx);
+        actions.extend(self.find_window(ctx));
         self.act(ctx, actions);
         let actions = self.recovery_window(ctx);
         self.act(ctx, actions);
+        self.prompt_window(ctx);
         // A drag's last change arrives with the release; the gesture ends after it.
         if ctx.input(|i| !i.pointer.any_down()) {
             self.doc.end_gesture();
@@ -122,6 +135,8 @@ impl EditorApp {
 
     fn shortcuts(&self, ctx: &egui::Context) -> Vec<Action> {
         let typing = ctx.egui_wants_keyboard_input();
+        let find = ctx.input(|i| i.modifiers.command && i.key_pressed(egui::Key::F));
+        let quit = ctx.input(|i| i.modifiers.command && i.key_pressed(egui::Key::Q));
         let (undo, redo, save, delete, add, events) = ctx.input(|i| {
             let cmd = i.modifiers.command;
             (
@@ -137,6 +152,12 @@ impl EditorApp {
         let mut actions = Vec::new();
         if save {
             actions.push(Action::Save);
+        }
+        if find {
+            actions.push(Action::OpenFind);
+        }
+        if quit {
+            actions.push(Action::Quit);
         }
         if typing {
             return actions;
@@ -192,9 +213,45 @@ impl EditorApp {
                 if before != (preview.tier, preview.thumbnails) {
                     actions.push(Action::Rerender);
                 }
+                self.problem_counts(ui, &mut actions);
             });
         });
         actions
+    }
+
+    /// "⚠ N errors" and "◌ N incomplete": each click jumps to the next such node.
+    fn problem_counts(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let red = egui::Color32::from_rgb(240, 90, 70);
+        let amber = egui::Color32::from_rgb(220, 170, 60);
+        for (nodes, what, color) in [
+            (&self.preview.node_errors, "error", red),
+            (&self.preview.node_incomplete, "incomplete", amber),
+        ] {
+            if nodes.is_empty() {
+                continue;
+            }
+            let n = nodes.len();
+            let text = match what {
+                "error" if n == 1 => "⚠ 1 error".to_string(),
+                "error" => format!("⚠ {n} errors"),
+                _ => format!("◌ {n} incomplete"),
+            };
+            // The node after the focused one, so repeated clicks visit each in turn.
+            let next = nodes
+                .keys()
+                .find(|id| self.focus.as_ref().is_some_and(|f| *id > f))
+                .or_else(|| nodes.keys().next())
+                .cloned();
+            let list: Vec<String> = nodes.iter().map(|(id, m)| format!("{id}: {m}")).collect();
+            if ui
+                .button(egui::RichText::new(text).color(color))
+                .on_hover_text(list.join("\n"))
+                .clicked()
+                && let Some(id) = next
+            {
+                actions.push(Action::JumpTo(id));
+            }
+        }
     }
 
     /// The graph's name (• when unsaved), Save, Open…, Undo and Redo.
@@ -233,6 +290,13 @@ impl EditorApp {
             .clicked()
         {
             actions.push(Action::Redo);
+        }
+        if ui
+            .button("Quit")
+            .on_hover_text("Ctrl+Q; asks about unsaved edits")
+            .clicked()
+        {
+            actions.push(Action::Quit);
         }
     }
 
@@ -336,7 +400,18 @@ impl EditorApp {
             .map(Action::Shelf)
             .collect();
         ui.separator();
-        ui.heading("Inspector");
+        ui.horizontal(|ui| {
+            ui.heading("Inspector");
+            let label = ui.label("filter");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.panels.param_filter)
+                    .hint_text("parameter name")
+                    .desired_width(120.0)
+                    .id(egui::Id::new("atelier.inspector.filter")),
+            )
+            .labelled_by(label.id);
+        });
+        let filter = self.panels.param_filter.clone();
         let in_use = self
             .preview
             .plan
@@ -344,9 +419,16 @@ impl EditorApp {
             .map(|p| p.scene_relative.as_slice())
             .unwrap_or_default();
         let (graph, registry) = (self.doc.graph(), &self.session.project.registry);
+        if let Some(id) = &focus {
+            if let Some(message) = self.preview.node_errors.get(id) {
+                ui.colored_label(egui::Color32::from_rgb(240, 90, 70), format!("⚠ {message}"));
+            } else if let Some(why) = self.preview.node_incomplete.get(id) {
+                ui.colored_label(egui::Color32::from_rgb(220, 170, 60), format!("◌ {why}"));
+            }
+        }
         match &focus {
             Some(id) => actions.extend(
-                inspector::node_params(ui, graph, registry, id, in_use)
+                inspector::node_params(ui, graph, registry, id, in_use, &filter)
                     .into_iter()
                     .map(Action::Change),
             ),
@@ -360,7 +442,7 @@ impl EditorApp {
             ui.label("the graph exposes none");
         }
         actions.extend(
-            inspector::exposed_params(ui, graph, registry, in_use)
+            inspector::exposed_params(ui, graph, registry, in_use, &filter)
                 .into_iter()
                 .map(Action::Change),
         );
@@ -449,14 +531,27 @@ impl EditorApp {
         } else {
             format!("{:.1}", stats.total_ms)
         };
+        let kept = stats.passes.iter().filter(|p| p.cached).count();
+        let reran = if kept > 0 {
+            format!(" ({} re-run, {kept} kept)", stats.passes.len() - kept)
+        } else {
+            String::new()
+        };
+        let pooling = if plan.targets_kept {
+            "one per target, kept for the pass cache"
+        } else {
+            "pooled"
+        };
         ui.label(format!(
-            "{} passes · {}x{} {} · {total} ms · targets {:.1} MiB ({:.1} MiB without reuse)",
+            "{} passes{reran} · {}x{} {} · {total} ms",
             plan.passes.len(),
             plan.width,
             plan.height,
             plan.tier.name(),
+        ));
+        ui.label(format!(
+            "targets {:.1} MiB, {pooling}",
             plan.memory_bytes as f64 / (1024.0 * 1024.0),
-            plan.memory_bytes_without_reuse as f64 / (1024.0 * 1024.0),
         ));
         let timing = if self.renderer.ctx.timestamps {
             "GPU timestamps"
@@ -464,61 +559,70 @@ impl EditorApp {
             "CPU wall clock per pass (the adapter has no timestamps)"
         };
         ui.label(egui::RichText::new(timing).weak().small());
-        // One row per pass, then the muted nodes; only the rows in view are laid out, so a
-        // plan of a thousand passes costs what a screenful does.
-        let muted: Vec<&str> = plan
-            .elided
-            .iter()
-            .filter(|e| e.reason == "muted")
-            .map(|e| e.node.as_str())
-            .collect();
-        let rows = plan.passes.len() + muted.len();
+        // One row per pass, a muted node's rows where its passes were; only the rows in view
+        // are laid out, so a plan of a thousand passes costs what a screenful does.
+        let rows = super::breakdown::rows(&self.panels.breakdown_rows, plan);
         let row_height = ui.spacing().interact_size.y;
         let mut toggles = Vec::new();
+        let mut jump = None;
         egui::ScrollArea::vertical()
             .id_salt("breakdown")
             .auto_shrink([false, true])
-            .show_rows(ui, row_height, rows, |ui, range| {
-                for i in range {
+            .show_rows(ui, row_height, rows.len(), |ui, range| {
+                for row in &rows[range] {
                     ui.horizontal(|ui| {
-                        if let Some(pass) = plan.passes.get(i) {
-                            let mut on = true;
-                            if ui
-                                .checkbox(&mut on, "")
-                                .on_hover_text(format!("disable `{}` (mutes the node)", pass.node))
-                                .changed()
-                            {
-                                toggles.push((pass.node.clone(), true));
-                            }
-                            let t = stats
-                                .passes
-                                .get(i)
-                                .and_then(|t| t.gpu_ms.or(t.cpu_ms))
-                                .filter(|_| !stable);
-                            let ms = t
-                                .map(|t| format!("{t:7.2}"))
-                                .unwrap_or_else(|| "      –".to_string());
-                            ui.monospace(ms);
-                            ui.label(pass.label());
-                        } else if let Some(node) = muted.get(i - plan.passes.len()) {
+                        let Some(i) = row.pass else {
                             let mut on = false;
                             if ui
                                 .checkbox(&mut on, "")
                                 .on_hover_text("enable (unmute)")
                                 .changed()
                             {
-                                toggles.push((node.to_string(), false));
+                                toggles.push((row.node.clone(), false));
                             }
                             ui.monospace("      –");
-                            ui.label(egui::RichText::new(format!("{node} (muted)")).weak());
+                            ui.label(egui::RichText::new(format!("{} (muted)", row.label)).weak());
+                            return;
+                        };
+                        let mut on = true;
+                        if ui
+                            .checkbox(&mut on, "")
+                            .on_hover_text(format!("disable `{}` (mutes the node)", row.node))
+                            .changed()
+                        {
+                            toggles.push((row.node.clone(), true));
+                        }
+                        let t = stats
+                            .passes
+                            .get(i)
+                            .and_then(|t| t.gpu_ms.or(t.cpu_ms))
+                            .filter(|_| !stable);
+                        let kept = stats.passes.get(i).is_some_and(|t| t.cached);
+                        let ms = match t {
+                            Some(t) => format!("{t:7.2}"),
+                            // Its inputs did not change: the pass cache kept its targets.
+                            None if kept => "   kept".to_string(),
+                            None => "      –".to_string(),
+                        };
+                        ui.monospace(ms);
+                        if ui
+                            .link(&row.label)
+                            .on_hover_text("select the node and bring it into view")
+                            .clicked()
+                        {
+                            jump = Some(row.node.clone());
                         }
                     });
                 }
             });
-        toggles
-            .into_iter()
-            .map(|(node, mute)| Action::Canvas(CanvasAction::Mute(node, mute)))
-            .collect()
+        self.panels.breakdown_rows = rows;
+        let mut actions: Vec<Action> = jump.into_iter().map(Action::JumpTo).collect();
+        actions.extend(
+            toggles
+                .into_iter()
+                .map(|(node, mute)| Action::Canvas(CanvasAction::Mute(node, mute))),
+        );
+        actions
     }
 
     /// The node canvas, with thumbnails, badges and the viewed socket drawn on its nodes.
@@ -532,6 +636,9 @@ impl EditorApp {
                 .map(|(k, d)| (k.clone(), d.id))
                 .collect(),
             errors: self.preview.node_errors.clone(),
+            incomplete: self.preview.node_incomplete.clone(),
+            focused: self.focus.clone(),
+            hidden_thumbnails: self.preview.hidden_thumbnails.clone(),
             viewed: self.shown(),
             thumbnail_size: egui::vec2(w as f32, h as f32),
         };
@@ -556,13 +663,22 @@ impl EditorApp {
         let mut picked = None;
         let registry = &self.session.project.registry;
         let search = &mut self.panels.palette_search;
+        // Opens where the pointer is (Shift+A over the canvas), else in the middle.
+        let at = ctx
+            .pointer_latest_pos()
+            .unwrap_or_else(|| ctx.content_rect().center());
         egui::Window::new("Add node")
             .open(&mut open)
             .collapsible(false)
             .resizable(false)
+            .default_pos(at)
             .show(ctx, |ui| {
                 picked = palette::show(ui, registry, search, None);
             });
+        if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
+            search.clear();
+            open = false;
+        }
         let mut actions = Vec::new();
         if let Some(kind) = picked {
             actions.push(Action::AddFromPalette(kind));
@@ -570,6 +686,36 @@ impl EditorApp {
             open = false;
         }
         self.panels.palette_open = open;
+        actions
+    }
+
+    fn find_window(&mut self, ctx: &egui::Context) -> Vec<Action> {
+        if !self.panels.find_open {
+            return Vec::new();
+        }
+        let mut open = true;
+        let mut picked = None;
+        let registry = &self.session.project.registry;
+        let graph = self.doc.graph();
+        let search = &mut self.panels.find_search;
+        egui::Window::new("Find node")
+            .open(&mut open)
+            .collapsible(false)
+            .resizable(false)
+            .default_pos(ctx.content_rect().center())
+            .show(ctx, |ui| {
+                picked = super::find::show(ui, graph, registry, search);
+            });
+        if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
+            open = false;
+        }
+        let mut actions = Vec::new();
+        if let Some(id) = picked {
+            actions.push(Action::JumpTo(id));
+            search.clear();
+            open = false;
+        }
+        self.panels.find_open = open;
         actions
     }
 
@@ -584,7 +730,7 @@ impl EditorApp {
             .collapsible(false)
             .show(ctx, |ui| {
                 ui.label(format!(
-                    "Atelier did not close cleanly last time: {path} holds edits of this graph that were never saved."
+                    "{path} holds edits of this graph that were never saved: Atelier stopped before they were (a crash, or the process was killed)."
                 ));
                 ui.horizontal(|ui| {
                     accept = ui.button("Recover").clicked();

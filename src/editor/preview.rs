@@ -24,6 +24,11 @@ pub(super) struct Preview {
     egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
     viewer_gpu: ViewerGpu,
     pub(super) view: ViewSettings,
+    /// How each target was last viewed (exposure, channel, ...), by socket.
+    pub(super) views: BTreeMap<String, ViewSettings>,
+    /// Range the viewed target's values into the picture after the next render (a data
+    /// target seen for the first time, or the viewer's "auto" button).
+    pub(super) auto_range: bool,
     /// The socket in the viewport; `None`: what the graph's output shows.
     pub(super) viewed: Option<SocketRef>,
     pub(super) main_display: Option<Display>,
@@ -36,6 +41,13 @@ pub(super) struct Preview {
     pub(super) stats: Option<FrameStats>,
     /// Node → message, drawn as badges.
     pub(super) node_errors: BTreeMap<String, String>,
+    /// Nodes that cannot run yet because a required input is unconnected: a quiet state
+    /// (amber), not an error.
+    pub(super) node_incomplete: BTreeMap<String, String>,
+    /// Nodes whose thumbnail is switched off (their outputs are not rendered for it).
+    pub(super) hidden_thumbnails: std::collections::BTreeSet<String>,
+    /// Why the last render failed, while the viewer shows the last good picture.
+    pub(super) stale: Option<String>,
     /// Kind → why its new version failed to load (the last good one keeps running).
     pub(super) kind_errors: BTreeMap<String, String>,
     pub(super) orbit: Option<Orbit>,
@@ -54,6 +66,8 @@ impl Preview {
             egui_renderer,
             viewer_gpu: ViewerGpu::new(device),
             view: ViewSettings::default(),
+            views: BTreeMap::new(),
+            auto_range: false,
             viewed: None,
             main_display: None,
             thumbs: BTreeMap::new(),
@@ -64,6 +78,9 @@ impl Preview {
             plan: None,
             stats: None,
             node_errors: BTreeMap::new(),
+            node_incomplete: BTreeMap::new(),
+            stale: None,
+            hidden_thumbnails: Default::default(),
             kind_errors: BTreeMap::new(),
             orbit: None,
             probe: None,
@@ -94,7 +111,7 @@ impl EditorApp {
     }
 
     /// What the viewport shows: the viewed socket, else the graph's output.
-    pub(super) fn shown(&self) -> Option<SocketRef> {
+    pub fn shown(&self) -> Option<SocketRef> {
         self.preview.viewed.clone().or_else(|| self.graph_output())
     }
 
@@ -200,8 +217,13 @@ impl EditorApp {
                 continue;
             };
             let message = e.to_string();
-            self.preview
-                .node_errors
+            let badges = match e {
+                crate::compile::CompileError::MissingInput { .. } => {
+                    &mut self.preview.node_incomplete
+                }
+                _ => &mut self.preview.node_errors,
+            };
+            badges
                 .entry(node.to_string())
                 .and_modify(|m| {
                     m.push('\n');
@@ -228,6 +250,7 @@ impl EditorApp {
         self.preview.needs_render = false;
         self.push_art();
         self.preview.node_errors.clear();
+        self.preview.node_incomplete.clear();
         self.badge_failed_kinds();
         let Some(main) = self.shown() else {
             self.log(
@@ -241,6 +264,7 @@ impl EditorApp {
             Ok(p) => p,
             Err(errors) => {
                 self.badge_errors(&errors);
+                self.preview.stale = Some(errors.to_string());
                 self.log(
                     LogLevel::Error,
                     format!("{}: {errors}", self.doc.path().display()),
@@ -263,6 +287,7 @@ impl EditorApp {
             Ok(s) => s,
             Err(e) => {
                 self.log(LogLevel::Error, e.to_string());
+                self.preview.stale = Some(e.to_string());
                 self.preview
                     .node_errors
                     .entry(main.node.clone())
@@ -270,6 +295,7 @@ impl EditorApp {
                 return;
             }
         };
+        self.preview.stale = None;
         // The orbit starts at the scene's own camera, read from the scene this render loaded.
         if self.preview.orbit.is_none()
             && let Some((camera, bounds)) = self
@@ -280,6 +306,9 @@ impl EditorApp {
         }
         for w in std::mem::take(&mut self.renderer.warnings) {
             self.log(LogLevel::Warning, w);
+        }
+        if std::mem::take(&mut self.preview.auto_range) {
+            self.range_view(&plan, &main);
         }
         self.draw_displays(&plan, &main);
         self.preview.plan = Some(plan);
@@ -292,6 +321,9 @@ impl EditorApp {
     fn thumbnail_plan(&mut self, main: &SocketRef) -> Option<Plan> {
         let mut outputs = vec![main.clone()];
         for (id, n) in &self.doc.graph().nodes {
+            if self.preview.hidden_thumbnails.contains(id) {
+                continue;
+            }
             let first = self
                 .session
                 .project
@@ -384,6 +416,81 @@ impl EditorApp {
         }
         drop(egui_renderer);
         self.renderer.ctx.queue.submit([encoder.finish()]);
+    }
+
+    /// Views `target` (`None`: the graph's output) with the settings it was last viewed with;
+    /// a data target (depth, controls, vectors, tensors) seen for the first time is ranged
+    /// into the picture after the next render, a colour target starts at the defaults.
+    pub(super) fn set_viewed(&mut self, target: Option<SocketRef>) {
+        if let Some(old) = self.shown() {
+            self.preview
+                .views
+                .insert(old.to_string(), self.preview.view);
+        }
+        self.preview.viewed = target;
+        let Some(new) = self.shown() else {
+            return;
+        };
+        match self.preview.views.get(&new.to_string()) {
+            Some(v) => self.preview.view = *v,
+            None => {
+                self.preview.view = ViewSettings::default();
+                let socket_type = self
+                    .doc
+                    .graph()
+                    .nodes
+                    .get(&new.node)
+                    .and_then(|n| self.session.project.registry.get(&n.kind))
+                    .and_then(|k| k.desc.outputs.iter().find(|o| o.name == new.socket))
+                    .map(|o| o.ty);
+                self.preview.auto_range =
+                    socket_type.is_some_and(|t| !matches!(t, crate::registry::SocketType::Color));
+            }
+        }
+    }
+
+    /// Sets the exposure so that the 99th percentile of the viewed target's magnitudes shows
+    /// as white, and shows data raw (no sRGB transfer); depth in scene units would otherwise
+    /// show white, a control map near black.
+    fn range_view(&mut self, plan: &Plan, main: &SocketRef) {
+        let Some(out) = plan
+            .outputs
+            .iter()
+            .find(|o| SocketRef::parse(&o.socket).ok().as_ref() == Some(main))
+        else {
+            return;
+        };
+        let image = match self.renderer.read_resource(plan, out.resource) {
+            Ok(i) => i,
+            Err(e) => {
+                self.log(LogLevel::Warning, format!("auto range: {e}"));
+                return;
+            }
+        };
+        let channels: &[usize] = match self.preview.view.channel {
+            viewer::Channel::Rgb => &[0, 1, 2],
+            viewer::Channel::R => &[0],
+            viewer::Channel::G => &[1],
+            viewer::Channel::B => &[2],
+            viewer::Channel::A => &[3],
+        };
+        let mut magnitudes: Vec<f32> = image
+            .data
+            .chunks_exact(4)
+            .flat_map(|px| channels.iter().map(move |&c| px[c].abs()))
+            .filter(|v| v.is_finite())
+            .collect();
+        let view = &mut self.preview.view;
+        view.srgb = false;
+        if magnitudes.is_empty() {
+            return;
+        }
+        let at = (magnitudes.len() - 1) * 99 / 100;
+        let (_, p99, _) = magnitudes.select_nth_unstable_by(at, f32::total_cmp);
+        if *p99 > 0.0 {
+            view.exposure = ((-p99.log2()) * 10.0).round() / 10.0;
+            view.exposure = view.exposure.clamp(-10.0, 10.0);
+        }
     }
 
     /// The viewed target's texture and format in the last plan.

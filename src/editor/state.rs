@@ -97,7 +97,9 @@ impl EditorApp {
         let (session, loaded) =
             LiveProject::open(&options.project_root, &options.graph, options.scene)
                 .map_err(|e| e.to_string())?;
-        let renderer = Renderer::with_context(ctx);
+        let mut renderer = Renderer::with_context(ctx);
+        // A slider re-runs only the passes downstream of its node.
+        renderer.set_pass_cache(Some(crate::render::PASS_CACHE_BUDGET));
         let preview = Preview::new(
             render_state.renderer.clone(),
             &renderer.ctx.device,
@@ -188,6 +190,16 @@ impl EditorApp {
     /// The plan of the last render that ran.
     pub fn plan(&self) -> Option<&Plan> {
         self.preview.plan.as_ref()
+    }
+
+    /// The timings of the last render that ran (which passes ran, which the pass cache kept).
+    pub fn frame_stats(&self) -> Option<&crate::gpu::FrameStats> {
+        self.preview.stats.as_ref()
+    }
+
+    /// Node → why it cannot run yet (a required input unconnected), drawn in amber.
+    pub fn node_incomplete(&self) -> &BTreeMap<String, String> {
+        &self.preview.node_incomplete
     }
 
     /// Node → message, drawn as badges.
@@ -289,7 +301,9 @@ impl EditorApp {
 
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        if ui.ctx().input(|i| i.viewport().close_requested()) {
+        let ctx = ui.ctx().clone();
+        self.watch_close(&ctx);
+        if ctx.input(|i| i.viewport().close_requested()) && !self.doc.is_dirty() {
             self.on_close();
         }
         EditorApp::ui(self, ui);

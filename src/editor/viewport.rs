@@ -75,6 +75,13 @@ impl EditorApp {
                 actions.push(Action::ShowOutput);
             }
         });
+        if let Some(why) = &self.preview.stale {
+            ui.colored_label(
+                egui::Color32::from_rgb(240, 90, 70),
+                "⚠ the last render failed: this is the last good picture",
+            )
+            .on_hover_text(why.clone());
+        }
         let view = &mut self.preview.view;
         ui.horizontal_wrapped(|ui| {
             for c in Channel::ALL {
@@ -86,6 +93,13 @@ impl EditorApp {
             ui.checkbox(&mut view.invert, "invert")
                 .on_hover_text("show negative values (signed control maps)");
             ui.add(egui::Slider::new(&mut view.exposure, -10.0..=10.0).text("exposure"));
+            if ui
+                .small_button("auto")
+                .on_hover_text("range the target's values into the picture (exposure, raw values)")
+                .clicked()
+            {
+                actions.push(Action::AutoRange);
+            }
         });
         if before != self.preview.view {
             actions.push(Action::Rerender);

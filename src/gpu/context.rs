@@ -44,7 +44,9 @@ pub enum GpuError {
     Other(String),
 }
 
-/// Adapter, device and queue, plus the errors wgpu reports outside error scopes.
+/// Adapter, device and queue, plus the errors wgpu reports outside error scopes. A clone
+/// shares the device (several renderers on one GPU, e.g. one per quality tier in a benchmark).
+#[derive(Clone)]
 pub struct Context {
     pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,

@@ -1,5 +1,6 @@
 //! Executes a plan: one command encoder per frame (or per pass when timing on the CPU).
 
+use super::cache::PassCache;
 use super::context::{Context, GpuError};
 use super::pipelines::{FrameUniform, PipelineCache};
 use super::pool::TexturePool;
@@ -9,7 +10,7 @@ use super::prepare::{
 use super::readback::{TargetImage, read_texture};
 use super::record::{bind_group, read_timestamps, record_shader, resolve_timestamps};
 use crate::compile::{PassOp, Plan};
-use crate::registry::{KindShader, ParamValue, Registry, TargetFormat};
+use crate::registry::{KindShader, ParamValue, Registry, TargetFormat, Tier};
 use std::collections::{BTreeMap, HashMap};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
@@ -30,6 +31,8 @@ pub struct PassTiming {
     pub label: String,
     pub cpu_ms: Option<f64>,
     pub gpu_ms: Option<f64>,
+    /// Skipped by the pass cache: its targets still held what it would write.
+    pub cached: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -45,22 +48,42 @@ pub struct FrameStats {
 /// A colour target of the scene pass: its view, format and clear value.
 pub type SceneTarget<'a> = Option<(&'a wgpu::TextureView, TargetFormat, [f64; 4])>;
 
+/// What a scene pass of a plan is, for [`ScenePass::prepare`].
+pub struct ScenePassShape<'a> {
+    /// The entry point (surface or control outputs).
+    pub entry: &'a str,
+    /// The formats of the targets it writes, by output location.
+    pub writes: &'a [Option<TargetFormat>],
+    /// The how-many-th scene pass of the plan it is (its frame uniform).
+    pub ordinal: usize,
+    /// Its targets' size.
+    pub size: (u32, u32),
+    pub tier: Tier,
+}
+
 /// The scene's rasterization as the executor records it. The scene layer implements it, so
 /// the runtime knows nothing of meshes and materials.
 pub trait ScenePass {
     /// The value an output of the scene pass is cleared to (the background, the far plane).
     fn clear_value(&self, output: &str, params: &BTreeMap<String, ParamValue>) -> [f64; 4];
 
-    /// Builds what the scene pass `ordinal` of a plan (the how-many-th scene pass it is) needs
-    /// to record `entry` into targets of the formats `writes`: pipelines and frame uniform.
+    /// Builds what a scene pass of a plan needs to record (see [`ScenePassShape`]):
+    /// pipelines and frame uniform.
     fn prepare(
         &mut self,
         ctx: &Context,
         shader: &KindShader,
-        entry: &str,
-        writes: &[Option<TargetFormat>],
-        ordinal: usize,
+        pass: &ScenePassShape<'_>,
     ) -> Result<(), GpuError>;
+
+    /// A key of everything the pass `entry` at `size` draws besides its targets' formats
+    /// (camera, lights, poses, materials, parameters): equal keys, equal pixels.
+    fn content_key(
+        &self,
+        entry: &str,
+        size: (u32, u32),
+        params: &BTreeMap<String, ParamValue>,
+    ) -> u64;
 
     /// Records the pass `entry` of the scene shader into `encoder`, with what `prepare` built.
     #[allow(clippy::too_many_arguments)]
@@ -103,7 +126,7 @@ pub(super) fn view_of<'p>(
 /// A decoded image on the GPU (an `image` node's file or a file texture), re-uploaded only when
 /// its contents change.
 pub(super) struct Staged {
-    hash: u64,
+    pub(super) hash: u64,
     texture: wgpu::Texture,
     pub(super) view: wgpu::TextureView,
 }
@@ -119,6 +142,8 @@ pub struct Executor {
     prepared: Option<PreparedPlan>,
     /// Uniform buffers and bind groups created so far.
     created: u64,
+    /// Skips passes whose targets still hold what they would write (`None`: off).
+    cache: Option<PassCache>,
 }
 
 impl Executor {
@@ -130,6 +155,7 @@ impl Executor {
             staging_generation: 0,
             prepared: None,
             created: 0,
+            cache: None,
         }
     }
 
@@ -143,6 +169,19 @@ impl Executor {
     pub fn forget_kind(&mut self, kind: &str) {
         self.pipelines.forget_kind(kind);
         self.prepared = None;
+        self.forget_cached();
+    }
+
+    /// Turns the pass cache on or off (see `gpu::cache`): with it, rendering a prepared plan
+    /// again records only the passes whose inputs, parameters, scene or size changed.
+    pub fn set_pass_cache(&mut self, on: bool) {
+        self.cache = on.then(PassCache::default);
+    }
+
+    fn forget_cached(&mut self) {
+        if let Some(c) = self.cache.as_mut() {
+            c.forget();
+        }
     }
 
     /// How many GPU objects (textures, buffers, bind groups, pipelines) the executor has
@@ -184,10 +223,12 @@ impl Executor {
         });
         if result.is_err() {
             self.prepared = None;
+            self.forget_cached();
         }
         result?;
         if let Some(e) = scope_err {
             self.prepared = None;
+            self.forget_cached();
             return Err(GpuError::Validation(e));
         }
         Ok(())
@@ -272,7 +313,7 @@ impl Executor {
                 entry,
                 ordinal,
                 locations,
-                ..
+                zbuffer,
             } = &prepared.op
             else {
                 continue;
@@ -289,7 +330,18 @@ impl Executor {
                     *t = Some(plan.resources[w.resource].format);
                 }
             }
-            scene.prepare(ctx, shader, entry, &writes, *ordinal)?;
+            let z = &plan.resources[*zbuffer];
+            scene.prepare(
+                ctx,
+                shader,
+                &ScenePassShape {
+                    entry,
+                    writes: &writes,
+                    ordinal: *ordinal,
+                    size: (z.width, z.height),
+                    tier: plan.tier,
+                },
+            )?;
         }
         Ok(())
     }
@@ -384,6 +436,10 @@ impl Executor {
         let start = Instant::now();
         let (result, scope_err) =
             super::pipelines::scoped(ctx, || self.record_and_submit(ctx, plan, inputs, timing));
+        // A frame that failed leaves its targets in no known state.
+        if result.is_err() || scope_err.is_some() {
+            self.forget_cached();
+        }
         let mut stats = result?;
         if let Some(e) = scope_err {
             return Err(GpuError::Validation(e));
@@ -391,6 +447,7 @@ impl Executor {
         ctx.wait()?;
         let late = ctx.take_uncaptured();
         if !late.is_empty() {
+            self.forget_cached();
             return Err(GpuError::Validation(late.join("; ")));
         }
         stats.total_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -451,9 +508,24 @@ impl Executor {
                 count: (plan.passes.len() * 2) as u32,
             })
         });
+        let (skip, keys) = match self.cache.as_mut() {
+            Some(cache) => {
+                cache.plan_frame(plan, prepared, &self.image_staging, inputs, &self.pool)
+            }
+            None => (vec![false; plan.passes.len()], Vec::new()),
+        };
         let mut stats = FrameStats::default();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         for (index, (pass, p)) in plan.passes.iter().zip(&prepared.passes).enumerate() {
+            if skip[index] {
+                stats.passes.push(PassTiming {
+                    label: p.label.clone(),
+                    cpu_ms: None,
+                    gpu_ms: None,
+                    cached: true,
+                });
+                continue;
+            }
             let t0 = Instant::now();
             let ts = query.as_ref().map(|q| wgpu::RenderPassTimestampWrites {
                 query_set: q,
@@ -513,7 +585,11 @@ impl Executor {
                 label: p.label.clone(),
                 cpu_ms: cpu_timing.then(|| t0.elapsed().as_secs_f64() * 1e3),
                 gpu_ms: None,
+                cached: false,
             });
+            if let Some(cache) = self.cache.as_mut() {
+                cache.ran(plan, &self.pool, index, &keys);
+            }
         }
         let resolve = query
             .as_ref()

@@ -47,6 +47,8 @@ pub fn describe_slot_failure(plan: &Plan, failure: &SlotFailure) -> String {
 }
 
 pub struct PooledTexture {
+    /// Unique per texture created by the pool: what the pass cache knows a texture by.
+    pub id: u64,
     pub desc: Slot,
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
@@ -87,6 +89,7 @@ pub fn create_texture(device: &wgpu::Device, desc: &Slot, label: &str) -> Pooled
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     PooledTexture {
+        id: 0,
         desc: desc.clone(),
         texture,
         view,
@@ -117,12 +120,16 @@ impl TexturePool {
                     why: e.to_string(),
                 });
             }
+            self.generation += 1;
+            let texture = PooledTexture {
+                id: self.generation,
+                ..texture
+            };
             if i < self.textures.len() {
                 self.textures[i] = texture;
             } else {
                 self.textures.push(texture);
             }
-            self.generation += 1;
         }
         Ok(())
     }

@@ -164,7 +164,7 @@ pub(super) fn read_timestamps(
                 .map(|c| u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
                 .collect();
             for (i, p) in stats.passes.iter_mut().enumerate() {
-                let is_render = !matches!(plan.passes[i].op, PassOp::Image);
+                let is_render = !matches!(plan.passes[i].op, PassOp::Image) && !p.cached;
                 if is_render {
                     let (a, b) = (ticks[2 * i], ticks[2 * i + 1]);
                     p.gpu_ms = Some(b.saturating_sub(a) as f64 * period / 1e6);

@@ -372,62 +372,8 @@ pub fn add_frame(graph: &mut Graph, name: &str, around: &[String], pos: (f32, f3
     graph.frames.len() - 1
 }
 
-/// Lays the nodes out in columns by their distance from the sources (a layered layout), each
-/// column ordered by where its inputs come from, so wires run left to right with few crossings.
-/// Column and row spacing fit the editor's nodes with thumbnails.
+/// Lays the nodes out in layers by their distance from the sources, in one band (see
+/// [`super::layout::arrange_in`], which also wraps the layers to fit a view).
 pub fn arrange(graph: &mut Graph) {
-    const COLUMN: f32 = 300.0;
-    const ROW: f32 = 300.0;
-    let ids: Vec<String> = graph.nodes.keys().cloned().collect();
-    let mut depth: BTreeMap<&str, usize> = ids.iter().map(|i| (i.as_str(), 0)).collect();
-    // Longest path from a source; a cycle stops growing after `ids.len()` rounds.
-    for _ in 0..ids.len() {
-        let mut changed = false;
-        for l in &graph.links {
-            let (Some(&f), Some(&t)) = (
-                depth.get(l.from().node.as_str()),
-                depth.get(l.to().node.as_str()),
-            ) else {
-                continue;
-            };
-            if t < f + 1 {
-                depth.insert(l.to().node.as_str(), f + 1);
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    let columns = depth.values().copied().max().unwrap_or(0) + 1;
-    let mut rows: BTreeMap<String, f32> = BTreeMap::new();
-    for c in 0..columns {
-        let mut column: Vec<(f32, &str)> = depth
-            .iter()
-            .filter(|(_, d)| **d == c)
-            .map(|(id, _)| {
-                let inputs: Vec<f32> = graph
-                    .links
-                    .iter()
-                    .filter(|l| l.to().node == *id)
-                    .filter_map(|l| rows.get(&l.from().node).copied())
-                    .collect();
-                let key = if inputs.is_empty() {
-                    f32::MAX
-                } else {
-                    inputs.iter().sum::<f32>() / inputs.len() as f32
-                };
-                (key, *id)
-            })
-            .collect();
-        column.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(b.1)));
-        for (row, (_, id)) in column.iter().enumerate() {
-            rows.insert(id.to_string(), row as f32);
-        }
-    }
-    for (id, node) in graph.nodes.iter_mut() {
-        let c = depth.get(id.as_str()).copied().unwrap_or(0);
-        let r = rows.get(id).copied().unwrap_or(0.0);
-        node.pos = (c as f32 * COLUMN, r * ROW);
-    }
+    super::layout::arrange_in(graph, f32::INFINITY);
 }

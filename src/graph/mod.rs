@@ -6,6 +6,7 @@
 
 pub mod edit;
 mod file;
+pub mod layout;
 
 pub use file::{FORMAT_VERSION, GraphFileError, from_ron_str, load, save, to_ron_string};
 

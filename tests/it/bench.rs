@@ -115,3 +115,137 @@ fn tradeoff_writes_ordered_tiers_and_reference_matches_itself() {
     assert!(dark > 2000, "axes and labels drawn ({dark} dark pixels)");
     assert!(blue > 4 * 50, "the tier points drawn ({blue} blue pixels)");
 }
+
+#[test]
+fn bench_edit_runs_only_the_downstream_passes_and_names_a_bad_parameter() {
+    let o = atelier(&[
+        "bench",
+        "graphs/watercolor.ron",
+        "--size",
+        "48x32",
+        "--frames",
+        "2",
+        "--warmup",
+        "0",
+        "--edit",
+        "darken.intensity",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(finite(&v), "{v}");
+    // edge darkening → gaps → application → distortion → aa → lighting
+    let downstream: Vec<&str> = v["downstream"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        downstream,
+        [
+            "darken",
+            "gaps",
+            "application",
+            "distortion",
+            "aa",
+            "lighting"
+        ]
+    );
+    assert_eq!(v["passes_run"], 6, "{v}");
+    assert_eq!(v["passes_total"], 15, "{v}");
+    assert_eq!(v["set_through"], "exposed parameter `edge_darkening`");
+    assert!(v["latency"]["median_ms"].as_f64().unwrap() > 0.0);
+
+    let bad = atelier(&[
+        "bench",
+        "graphs/watercolor.ron",
+        "--size",
+        "48x32",
+        "--edit",
+        "darken.width",
+    ]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("--edit darken.width: kind `edge_darkening` has no parameter `width`"),
+        "{err}"
+    );
+}
+
+/// docs/performance.md: every figure sits in a generated block that is a verbatim copy of its
+/// file, and every such file names the commit, machine and adapter it was measured on; the
+/// prose outside the blocks cites no measured figure (only goals, written with ≤ or ≥).
+#[test]
+fn the_performance_page_cites_figures_only_from_generated_files() {
+    let root = common::root();
+    let page = std::fs::read_to_string(root.join("docs/performance.md")).unwrap();
+    let mut prose = Vec::new();
+    let mut lines = page.lines().enumerate();
+    let mut in_code = false;
+    let mut blocks = 0;
+    while let Some((n, line)) = lines.next() {
+        if line.starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if let Some(file) = line
+            .strip_prefix("<!-- generated: ")
+            .and_then(|l| l.strip_suffix(" -->"))
+        {
+            blocks += 1;
+            let mut body = Vec::new();
+            for (_, l) in lines.by_ref() {
+                if l == "<!-- end generated -->" {
+                    break;
+                }
+                body.push(l);
+            }
+            let path = root.join(file);
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("line {}: {file}: {e}", n + 1));
+            assert!(
+                text.starts_with("Measured at commit `"),
+                "{file} does not name its commit, machine and adapter"
+            );
+            assert_eq!(
+                body.join("\n").trim_end(),
+                text.trim_end(),
+                "docs/performance.md line {}: the block of {file} is not the file (run benchmarks/report.sh)",
+                n + 1
+            );
+            continue;
+        }
+        if !in_code {
+            prose.push((n + 1, line));
+        }
+    }
+    assert!(blocks >= 6, "{blocks} generated blocks");
+    let units = ["ms", "fps", "µs", "MB", "MiB", "GB", "%", "×"];
+    for (n, line) in prose {
+        let chars: Vec<char> = line.chars().collect();
+        let mut i = 0;
+        while i < chars.len() {
+            if !chars[i].is_ascii_digit() || (i > 0 && chars[i - 1].is_alphanumeric()) {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < chars.len()
+                && (chars[i].is_ascii_digit() || chars[i] == '.' || chars[i] == ' ')
+            {
+                i += 1;
+            }
+            let rest: String = chars[i..].iter().take(3).collect();
+            let is_figure = units.iter().any(|u| {
+                rest.starts_with(u) && !rest[u.len()..].starts_with(|c: char| c.is_alphabetic())
+            });
+            let before: String = chars[start.saturating_sub(4)..start].iter().collect();
+            let is_goal = ["≤", "≥", "<=", ">="].iter().any(|g| before.contains(g));
+            assert!(
+                !is_figure || is_goal,
+                "docs/performance.md line {n}: a measured figure outside a generated block: {line}"
+            );
+        }
+    }
+}

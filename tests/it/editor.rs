@@ -38,7 +38,7 @@ fn editor(options: EditorOptions) -> Harness<'static, EditorApp> {
     h
 }
 
-fn open(graph: &str) -> (Harness<'static, EditorApp>, tempfile::TempDir) {
+pub(crate) fn open(graph: &str) -> (Harness<'static, EditorApp>, tempfile::TempDir) {
     let dir = tempfile::tempdir().expect("temp dir");
     (editor(options(graph, dir.path())), dir)
 }
@@ -93,7 +93,7 @@ fn graph_diff(a: &atelier::graph::Graph, b: &atelier::graph::Graph) -> String {
 }
 
 /// The editor on a graph of a temporary copy of the project, which a test may change.
-fn open_copy(
+pub(crate) fn open_copy(
     graph: &str,
 ) -> (
     Harness<'static, EditorApp>,
@@ -135,7 +135,7 @@ fn opens_a_graph_and_shows_its_output_and_breakdown() {
     assert!(hi - lo > 80, "flat viewport: {lo}..{hi}");
     h.get_by_label("Operation breakdown");
     assert!(!h.get_all_by_label("edges").collect::<Vec<_>>().is_empty());
-    h.get_by_label_contains("without reuse");
+    h.get_by_label_contains("one per target, kept for the pass cache");
 }
 
 #[test]
@@ -224,6 +224,34 @@ fn changing_a_parameter_changes_the_viewport_and_undo_redo_restore_the_exact_gra
     assert_ne!(old, new, "the slider did not change the parameter");
     let after = h.state().viewport_image().expect("picture");
     assert!(difference(&before, &after) > 0.2, "viewport unchanged");
+    // The slider re-ran only what is downstream of the node it drives (the pass cache).
+    let plan = h.state().plan().expect("plan");
+    let mut dirty = vec![false; plan.resources.len()];
+    let mut downstream = std::collections::BTreeSet::new();
+    for pass in &plan.passes {
+        if pass.node == "darken"
+            || pass
+                .reads
+                .iter()
+                .any(|r| r.resource.is_some_and(|r| dirty[r]))
+        {
+            pass.writes.iter().for_each(|w| dirty[w.resource] = true);
+            downstream.insert(pass.label());
+        }
+    }
+    let ran: std::collections::BTreeSet<String> = h
+        .state()
+        .frame_stats()
+        .expect("stats")
+        .passes
+        .iter()
+        .filter(|p| !p.cached)
+        .map(|p| p.label.clone())
+        .collect();
+    assert!(
+        !ran.is_empty() && ran.is_subset(&downstream),
+        "ran {ran:?}, downstream of darken {downstream:?}"
+    );
     let edited = h.state().doc().graph().clone();
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run();
@@ -452,7 +480,7 @@ fn context_menu(h: &mut Harness<'static, EditorApp>, pos: egui::Pos2, item: &str
 }
 
 /// The text field that has the keyboard (the palette's search focuses itself).
-fn focused_text_input<'h>(h: &'h Harness<'static, EditorApp>) -> egui_kittest::Node<'h> {
+pub(crate) fn focused_text_input<'h>(h: &'h Harness<'static, EditorApp>) -> egui_kittest::Node<'h> {
     h.get_all_by_role(egui::accesskit::Role::TextInput)
         .find(|n| n.is_focused())
         .expect("a focused text field")
@@ -808,11 +836,13 @@ fn presets_are_saved_with_a_thumbnail_deleted_and_picked_up_from_disk() {
             value: atelier::graph::ParamValue::Number(0.9),
         });
     h.run();
-    // The only text field on screen: the new preset's name.
-    h.get_by_role(egui::accesskit::Role::TextInput).click();
+    // The new preset's name: the text field under the shelf (above the inspector's filter).
+    h.get_all_by_role(egui::accesskit::Role::TextInput)
+        .min_by(|a, b| a.rect().top().total_cmp(&b.rect().top()))
+        .expect("a text field")
+        .click();
     h.run();
-    h.get_by_role(egui::accesskit::Role::TextInput)
-        .type_text("Bright Glow");
+    focused_text_input(&h).type_text("Bright Glow");
     h.run();
     h.get_by_label("Save preset").click();
     h.run_steps(4);

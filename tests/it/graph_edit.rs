@@ -1,6 +1,7 @@
 //! The editor's edits and undo history, without a window: links are checked before they are
 //! made, refused edits leave the graph as it was, undo and redo restore exact graphs.
 
+use crate::common;
 use atelier::editor::document::Document;
 use atelier::graph::SocketRef;
 use atelier::graph::edit::{self, EditError};
@@ -201,4 +202,87 @@ fn refused_edits_say_what_and_where_as_values() {
     let e = edit::paste(&mut g, "AtelierNodes(nodes: {}, links: [])", (0.0, 0.0))
         .expect_err("nothing to paste");
     assert_eq!(e, EditError::EmptyClipboard);
+}
+
+/// The zoom at which a laid-out graph fits a canvas of `w` x `h` points (nodes about
+/// 260 x 290 graph units), as the editor's Fit computes it.
+fn fitted_zoom(g: &atelier::graph::Graph, w: f32, h: f32) -> f32 {
+    let xs: Vec<f32> = g.nodes.values().map(|n| n.pos.0).collect();
+    let ys: Vec<f32> = g.nodes.values().map(|n| n.pos.1).collect();
+    let span = |v: &[f32], extent: f32| {
+        v.iter().copied().fold(f32::NEG_INFINITY, f32::max)
+            - v.iter().copied().fold(f32::INFINITY, f32::min)
+            + extent
+    };
+    (w / span(&xs, 260.0)).min(h / span(&ys, 290.0)) * 0.95
+}
+
+#[test]
+fn arranging_for_the_canvas_wraps_a_style_into_a_readable_block() {
+    let p = project();
+    for file in [
+        "graphs/watercolor.ron",
+        "graphs/oil.ron",
+        "graphs/charcoal.ron",
+    ] {
+        let mut g = p.load_graph(file).expect("loads").graph;
+        let original = g.clone();
+        // The editor's canvas in a 1400 x 860 window is about 540 x 780 points.
+        atelier::graph::layout::arrange_in(&mut g, 540.0 / 780.0);
+        let wrapped = fitted_zoom(&g, 540.0, 780.0);
+        let mut row = g.clone();
+        edit::arrange(&mut row);
+        let one_row = fitted_zoom(&row, 540.0, 780.0);
+        assert!(
+            wrapped > 2.0 * one_row && wrapped > 0.2,
+            "{file}: fitted zoom {wrapped} wrapped, {one_row} in one row"
+        );
+        // Only positions move.
+        for (id, n) in &g.nodes {
+            let mut moved = original.nodes[id].clone();
+            moved.pos = n.pos;
+            assert_eq!(&moved, n, "{file}: {id}");
+        }
+        assert_eq!(g.links, original.links);
+        // Every link runs forward: within a band to the right, or to a later band.
+        for l in &g.links {
+            let (a, b) = (&g.nodes[&l.from().node].pos, &g.nodes[&l.to().node].pos);
+            assert!(b.0 > a.0 || b.1 > a.1, "{file}: {l:?} runs backwards");
+        }
+    }
+}
+
+#[test]
+fn atelier_arrange_rewrites_positions_only_and_refuses_a_bad_aspect() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let copy = dir.path().join("watercolor.ron");
+    std::fs::copy(common::root().join("graphs/watercolor.ron"), &copy).expect("copied");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_atelier"))
+            .args(args)
+            .output()
+            .expect("runs")
+    };
+    let out = run(&["arrange", copy.to_str().unwrap(), "--aspect", "0.5"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let before = atelier::graph::load(common::root().join("graphs/watercolor.ron")).unwrap();
+    let after = atelier::graph::load(&copy).unwrap();
+    assert_eq!(before.links, after.links);
+    assert_eq!(before.exposed, after.exposed);
+    assert!(
+        before
+            .nodes
+            .iter()
+            .any(|(id, n)| after.nodes[id].pos != n.pos)
+    );
+    let bad = run(&["arrange", copy.to_str().unwrap(), "--aspect", "0"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`0`: give the view's width / height"));
+    let missing = run(&["arrange", "/nonexistent/graph.ron"]);
+    assert_eq!(missing.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/graph.ron"));
 }

@@ -163,6 +163,15 @@ impl SnarlViewer<String> for Viewer<'_> {
             {
                 self.actions.push(CanvasAction::Mute(id.clone(), !muted));
             }
+            let shown = !self.decor.hidden_thumbnails.contains(&id);
+            if ui
+                .selectable_label(shown, "▣")
+                .on_hover_text("this node's thumbnail (off: not rendered)")
+                .clicked()
+            {
+                self.actions
+                    .push(CanvasAction::Thumbnail(id.clone(), !shown));
+            }
         });
     }
 
@@ -244,16 +253,27 @@ impl SnarlViewer<String> for Viewer<'_> {
                         ui.add_space(right - self.first_output_right);
                     }
                     let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click());
-                    let color = if response.hovered() {
+                    response.widget_info(|| {
+                        egui::WidgetInfo::labeled(egui::WidgetType::Button, true, name.as_str())
+                    });
+                    // egui-snarl lays a click-sensing response over the whole canvas while the
+                    // pointer is near a wire, on top of the nodes: a wire that leaves an output
+                    // and curves back over its node (the second output of `edges`, of the
+                    // watercolor filters) took the hover and the click of the name under it.
+                    // The name's own rectangle decides.
+                    let over = response.contains_pointer();
+                    let color = if over {
                         ui.visuals().strong_text_color()
                     } else {
                         ui.visuals().text_color()
                     };
                     ui.painter().galley(rect.left_top(), galley, color);
-                    if response
-                        .on_hover_text(format!("{ty:?} output; click to view it"))
-                        .clicked()
-                    {
+                    let clicked =
+                        response.clicked() || (over && ui.input(|i| i.pointer.primary_clicked()));
+                    if over {
+                        response.show_tooltip_text(format!("{ty:?} output; click to view it"));
+                    }
+                    if clicked {
                         self.actions.push(CanvasAction::View(r.clone()));
                     }
                 }
@@ -267,6 +287,7 @@ impl SnarlViewer<String> for Viewer<'_> {
     fn has_footer(&mut self, node: &String) -> bool {
         // Errors show at any zoom; thumbnails only where they can be seen.
         self.decor.errors.contains_key(node)
+            || self.decor.incomplete.contains_key(node)
             || (!self.far() && self.decor.thumbnails.contains_key(node))
     }
 
@@ -294,6 +315,15 @@ impl SnarlViewer<String> for Viewer<'_> {
                     .wrap(),
                 );
             }
+            if let Some(why) = self
+                .decor
+                .incomplete
+                .get(&id)
+                .filter(|_| !self.decor.errors.contains_key(&id))
+            {
+                ui.label(egui::RichText::new("◌ incomplete").color(AMBER))
+                    .on_hover_text(why.clone());
+            }
             if let Some(&tex) = self.decor.thumbnails.get(&id).filter(|_| !self.far()) {
                 ui.image((tex, self.decor.thumbnail_size));
             }
@@ -311,6 +341,12 @@ impl SnarlViewer<String> for Viewer<'_> {
         match snarl.get_node(node) {
             Some(id) if self.decor.errors.contains_key(id) => {
                 default.stroke(Stroke::new(2.0, Color32::from_rgb(220, 60, 40)))
+            }
+            Some(id) if self.decor.focused.as_ref() == Some(id) => {
+                default.stroke(Stroke::new(2.0, Color32::from_rgb(90, 170, 250)))
+            }
+            Some(id) if self.decor.incomplete.contains_key(id) => {
+                default.stroke(Stroke::new(1.0, AMBER))
             }
             _ => default,
         }
@@ -471,3 +507,6 @@ impl SnarlViewer<String> for Viewer<'_> {
         }
     }
 }
+
+/// The quiet colour of a node that cannot run yet (not an error).
+const AMBER: Color32 = Color32::from_rgb(220, 170, 60);

@@ -3,11 +3,9 @@
 //! a plan's scene passes need; recording only writes the frame uniforms and encodes.
 
 use super::pipelines::ScenePipelines;
-use super::uniforms::{
-    FrameUniform, GpuLight, SHADOW_SIZE, light_matrix, light_rgb, param_color, param_f32,
-};
+use super::uniforms::{FrameUniform, GpuLight, light_matrix, light_rgb, param_color, param_f32};
 use super::{SceneGpu, draw};
-use crate::gpu::{Context, GpuError, ScenePass, SceneTarget};
+use crate::gpu::{Context, GpuError, ScenePass, ScenePassShape, SceneTarget};
 use crate::graph::ParamValue;
 use crate::registry::{KindShader, TargetFormat};
 use crate::scene::material::MaterialOverrides;
@@ -26,6 +24,7 @@ fn frame_uniform(
     scene: &SceneGpu,
     params: &BTreeMap<String, ParamValue>,
     size: (u32, u32),
+    shadow_side: u32,
 ) -> (FrameUniform, bool) {
     let camera = scene.camera;
     let aspect = size.0 as f32 / size.1.max(1) as f32;
@@ -110,7 +109,7 @@ fn frame_uniform(
         shadow: [
             f32::from(u8::from(shadows)),
             0.002,
-            1.0 / SHADOW_SIZE as f32,
+            1.0 / shadow_side as f32,
             0.0,
         ],
         override_tint: [o.tint[0], o.tint[1], o.tint[2], o.tint_mix],
@@ -157,12 +156,42 @@ impl ScenePass for SceneFrame<'_> {
         &mut self,
         ctx: &Context,
         shader: &KindShader,
-        entry: &str,
-        writes: &[Option<TargetFormat>],
-        ordinal: usize,
+        pass: &ScenePassShape<'_>,
     ) -> Result<(), GpuError> {
-        self.pipelines
-            .prepare(ctx, shader, self.scene.features, entry, writes, ordinal)
+        // Only the surface pass draws (and reads) the shadow.
+        let shadow_side = if pass.entry == "fs_surface" {
+            super::uniforms::shadow_size(pass.size, pass.tier, ctx.max_texture_side())
+        } else {
+            self.pipelines.shadow_size
+        };
+        self.pipelines.prepare(
+            ctx,
+            shader,
+            self.scene.features,
+            pass.entry,
+            pass.writes,
+            pass.ordinal,
+            shadow_side,
+        )
+    }
+
+    /// The frame uniform this pass would write (camera, lights, parameters, shadow map side)
+    /// and the scene's generation (uploads, art-direction edits, poses): what the pass's
+    /// pixels depend on besides its targets' formats.
+    fn content_key(
+        &self,
+        entry: &str,
+        size: (u32, u32),
+        params: &BTreeMap<String, ParamValue>,
+    ) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let (frame, shadows) = frame_uniform(self.scene, params, size, self.pipelines.shadow_size);
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        entry.hash(&mut h);
+        bytemuck::bytes_of(&frame).hash(&mut h);
+        shadows.hash(&mut h);
+        self.scene.generation.hash(&mut h);
+        h.finish()
     }
 
     /// Records one geometry pass. `targets[i]` is the view for output location `i`, if needed.
@@ -181,14 +210,19 @@ impl ScenePass for SceneFrame<'_> {
     ) -> Result<(), GpuError> {
         let writes: Vec<Option<TargetFormat>> = targets.iter().map(|t| t.map(|t| t.1)).collect();
         let features = self.scene.features;
-        let (frame, shadows) = frame_uniform(self.scene, params, size);
-        let binding = self.pipelines.frames.get(ordinal).ok_or_else(|| {
+        let (frame, shadows) = frame_uniform(self.scene, params, size, self.pipelines.shadow_size);
+        let binding = self.pipelines.frames.get_mut(ordinal).ok_or_else(|| {
             GpuError::Other(format!(
                 "scene pass {ordinal} (`{entry}`) was not prepared before recording"
             ))
         })?;
-        ctx.queue
-            .write_buffer(&binding.buffer, 0, bytemuck::bytes_of(&frame));
+        // Each write is a staging allocation and copy on the CPU: skip it when unchanged.
+        if binding.written.as_ref().map(bytemuck::bytes_of) != Some(bytemuck::bytes_of(&frame)) {
+            ctx.queue
+                .write_buffer(&binding.buffer, 0, bytemuck::bytes_of(&frame));
+            binding.written = Some(frame);
+        }
+        let binding = &self.pipelines.frames[ordinal];
         if shadows && entry == "fs_surface" {
             let pipeline = self.pipelines.get(shader, features, "vs_shadow", &[])?;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -60,6 +60,16 @@ pub struct SceneGpu {
     posed_at: Option<f32>,
     /// The material features the scene uses: its shader variant.
     pub features: SceneFeatures,
+    /// Changes whenever what the scene pass draws changes besides the frame uniform (another
+    /// upload, an in-place art-direction update, a new pose): the pass cache's scene key.
+    pub(crate) generation: u64,
+}
+
+/// Gives every upload its own range of generations.
+static UPLOADS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+fn first_generation() -> u64 {
+    UPLOADS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) << 32
 }
 
 impl SceneGpu {
@@ -180,6 +190,7 @@ impl SceneGpu {
             rig: scene.rig.clone(),
             camera_node: scene.camera_node,
             posed_at: None,
+            generation: first_generation(),
         })
     }
 
@@ -243,6 +254,7 @@ impl SceneGpu {
                 self.posed_at = None;
             }
         }
+        self.generation += 1;
         true
     }
 
@@ -291,6 +303,7 @@ impl SceneGpu {
                     .write_buffer(&mesh.uniform, 0, bytemuck::cast_slice(&matrices));
             }
             self.posed_at = Some(time);
+            self.generation += 1;
         }
         match self.camera_node.and_then(|n| world.get(n)) {
             Some(m) => crate::scene::Camera {

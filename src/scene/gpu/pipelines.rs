@@ -3,7 +3,7 @@
 //! and one frame uniform per scene pass of a plan. One per device: scenes are uploaded and
 //! replaced under it without rebuilding any of this.
 
-use super::uniforms::{FrameUniform, SHADOW_SIZE};
+use super::uniforms::FrameUniform;
 use crate::gpu::{Context, GpuError, scoped, texture_format};
 use crate::registry::{KindShader, SceneFeatures, TargetFormat};
 use crate::scene::Vertex;
@@ -12,8 +12,32 @@ use std::collections::HashMap;
 /// The frame uniform of one scene pass and the bind groups that read it.
 pub(super) struct FrameBinding {
     pub(super) buffer: wgpu::Buffer,
+    /// The bytes last written to `buffer`: an unchanged frame writes nothing.
+    pub(super) written: Option<FrameUniform>,
     pub(super) frame_group: wgpu::BindGroup,
     pub(super) shadow_group: wgpu::BindGroup,
+}
+
+/// The shadow map's side before a plan asks for one.
+const INITIAL_SHADOW_SIZE: u32 = 1024;
+
+fn shadow_map(device: &wgpu::Device, side: u32) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some("key light shadow map"),
+            size: wgpu::Extent3d {
+                width: side,
+                height: side,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Depth32Float,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+        .create_view(&Default::default())
 }
 
 /// (shader hash, variant, entry point, target formats).
@@ -26,6 +50,8 @@ pub struct ScenePipelines {
     shadow_layout: wgpu::BindGroupLayout,
     pub(super) object_layout: wgpu::BindGroupLayout,
     pub(super) shadow_map: wgpu::TextureView,
+    /// Side of `shadow_map` (see [`super::uniforms::shadow_size`]).
+    pub(super) shadow_size: u32,
     shadow_sampler: wgpu::Sampler,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
     /// By the scene pass's ordinal among the scene passes of the plan being drawn.
@@ -73,23 +99,8 @@ impl ScenePipelines {
                 },
             ],
         });
-        let shadow_map = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("key light shadow map"),
-                size: wgpu::Extent3d {
-                    width: SHADOW_SIZE,
-                    height: SHADOW_SIZE,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Depth32Float,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            })
-            .create_view(&Default::default());
+        let shadow_size = INITIAL_SHADOW_SIZE;
+        let shadow_map = shadow_map(device, shadow_size);
         let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow comparison"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -128,6 +139,7 @@ impl ScenePipelines {
             shadow_layout,
             object_layout,
             shadow_map,
+            shadow_size,
             shadow_sampler,
             pipelines: HashMap::new(),
             frames: Vec::new(),
@@ -152,6 +164,7 @@ impl ScenePipelines {
         entry: &str,
         writes: &[Option<TargetFormat>],
         ordinal: usize,
+        shadow_side: u32,
     ) -> Result<(), GpuError> {
         let mut wanted = vec![(entry, writes.to_vec())];
         if entry == "fs_surface" {
@@ -177,6 +190,18 @@ impl ScenePipelines {
             let pipeline = self.build_pipeline(ctx, shader, &variant, entry, &writes)?;
             self.pipelines.insert(key, pipeline);
             self.created += 1;
+        }
+        if shadow_side != self.shadow_size {
+            // The frame bind groups sample the map: they are rebuilt with it.
+            self.shadow_map = shadow_map(&ctx.device, shadow_side);
+            self.shadow_size = shadow_side;
+            self.created += 1;
+            let count = self.frames.len();
+            self.frames.clear();
+            for _ in 0..count {
+                self.frames.push(self.frame_binding(ctx));
+                self.created += 3;
+            }
         }
         while self.frames.len() <= ordinal {
             self.frames.push(self.frame_binding(ctx));
@@ -237,6 +262,7 @@ impl ScenePipelines {
         });
         FrameBinding {
             buffer,
+            written: None,
             frame_group,
             shadow_group,
         }

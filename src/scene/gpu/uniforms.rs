@@ -38,8 +38,24 @@ pub(super) struct FrameUniform {
     pub(super) override_specular: [f32; 4],
 }
 
-/// Side of the key light's shadow map.
-pub(super) const SHADOW_SIZE: u32 = 2048;
+/// Side of the key light's shadow map for a scene pass of `size` at `tier`, within the
+/// adapter's `limit`. The map follows the picture: about one texel per output pixel along the
+/// long side at `final` (so a shadow's edge is as sharp at 4k as at 1080p, and a thumbnail
+/// does not fill a 2048² map), half that at `draft`, three quarters at `preview` and two at
+/// `reference`; rounded up to a multiple of 256, at least 1024 (a small picture's shadows keep
+/// their shape) and at most 8192.
+pub fn shadow_size(size: (u32, u32), tier: crate::registry::Tier, limit: u32) -> u32 {
+    use crate::registry::Tier;
+    let texels_per_pixel = match tier {
+        Tier::Draft => 0.5,
+        Tier::Preview => 0.75,
+        Tier::Final => 1.0,
+        Tier::Reference => 2.0,
+    };
+    let long = f64::from(size.0.max(size.1));
+    let wanted = (long * texels_per_pixel / 256.0).ceil() as u32 * 256;
+    wanted.clamp(1024, 8192).min(limit.max(1))
+}
 
 /// A light in view space (`Light` in scene.wgsl).
 #[repr(C)]
@@ -230,5 +246,26 @@ pub(super) fn object_uniform(mesh: &Mesh, material: &Material) -> ObjectUniform 
             f32::from(u8::from(p.invert_v)),
         ],
         alpha: [material.alpha_cutoff.unwrap_or(-1.0), 0.0, 0.0, 0.0],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shadow_size;
+    use crate::registry::Tier;
+
+    #[test]
+    fn the_shadow_map_follows_the_output_size_and_the_tier() {
+        // One texel per pixel of the long side at final, rounded up to 256.
+        assert_eq!(shadow_size((1920, 1080), Tier::Final, 16384), 2048);
+        assert_eq!(shadow_size((3840, 2160), Tier::Final, 16384), 3840);
+        assert_eq!(shadow_size((1080, 1920), Tier::Final, 16384), 2048);
+        assert_eq!(shadow_size((1920, 1080), Tier::Draft, 16384), 1024);
+        assert_eq!(shadow_size((1920, 1080), Tier::Preview, 16384), 1536);
+        assert_eq!(shadow_size((1920, 1080), Tier::Reference, 16384), 3840);
+        // Small pictures keep a 1024 map, huge ones stop at 8192 or the adapter's limit.
+        assert_eq!(shadow_size((16, 16), Tier::Final, 16384), 1024);
+        assert_eq!(shadow_size((16384, 9216), Tier::Reference, 16384), 8192);
+        assert_eq!(shadow_size((7680, 4320), Tier::Final, 4096), 4096);
     }
 }

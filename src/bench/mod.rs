@@ -3,6 +3,10 @@
 //! target reuse, and the ratios that stay meaningful on a noisy machine; `--tradeoff` renders
 //! every quality tier and compares it with `reference` (FLIP, PSNR).
 
+mod edit;
+
+pub use edit::bench_edit;
+
 use crate::compare;
 use crate::compile::{Plan, Tier};
 use crate::gpu::Timing;
@@ -389,24 +393,48 @@ pub fn tradeoff(
     frames: usize,
 ) -> Result<Vec<TierResult>, String> {
     let mut images = Vec::new();
-    let mut times = Vec::new();
+    let request = |tier| RenderRequest {
+        width,
+        height,
+        tier,
+        ..Default::default()
+    };
+    // One renderer per tier, each keeping its prepared plan, timed in turn round after round:
+    // a burst of load elsewhere on the machine then slows one round of every tier, not every
+    // frame of one tier (which would make the speed-ups lie).
+    let mut renderers = Vec::new();
+    let mut plans = Vec::new();
     for tier in Tier::ALL {
-        let request = RenderRequest {
-            width,
-            height,
-            tier,
-            ..Default::default()
-        };
-        let (_, spread, _) =
-            frame_times(renderer, project, graph, &request, warmup, frames.max(1))?;
+        let mut r = Renderer::with_context(renderer.context().clone());
+        let plan = r
+            .compile(project, graph, &request(tier))
+            .map_err(|e| e.to_string())?;
+        for _ in 0..warmup.max(1) {
+            r.execute(project, graph, &request(tier), &plan)
+                .map_err(|e| e.to_string())?;
+        }
+        renderers.push(r);
+        plans.push(plan);
+    }
+    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); Tier::ALL.len()];
+    for _ in 0..frames.max(1) {
+        for (i, tier) in Tier::ALL.into_iter().enumerate() {
+            let t = Instant::now();
+            renderers[i]
+                .execute(project, graph, &request(tier), &plans[i])
+                .map_err(|e| e.to_string())?;
+            samples[i].push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let times: Vec<Spread> = samples.into_iter().map(Spread::of).collect();
+    for tier in Tier::ALL {
         let r = renderer
-            .render(project, graph, &request)
+            .render(project, graph, &request(tier))
             .map_err(|e| e.to_string())?;
         images.push(compare::rgba_to_rgb(&crate::image_io::to_rgba8(
             &r.image,
             r.socket_type,
         )));
-        times.push(spread);
     }
     let reference = images.last().cloned().unwrap_or_default();
     let reference_time = times.last().map(|t| t.median_ms).unwrap_or(0.0);
@@ -487,7 +515,7 @@ pub fn tradeoff_markdown(
 
 /// The font of plots: shipped with the project, so that CI machines need no system fonts
 /// (DejaVu Sans, Bitstream Vera licence: `assets/fonts/DejaVuSans-LICENSE.txt`).
-static PLOT_FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static PLOT_FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// Registers the shipped font as plotters' "sans-serif" (once per process), for plots and
 /// the labels of CI report images.
