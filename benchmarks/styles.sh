@@ -10,6 +10,8 @@
 # docs/performance.md.
 # ATELIER=path uses that binary instead of building the release one. `SMOKE=1` (CI): one
 # graph at 32x32, one frame, everything written to a temporary folder (nothing under docs/).
+# GRAPHS="oil charcoal", SIZES=512x512 and ONLY="bench tradeoff edit" (any of the three)
+# remeasure part of it; each file written names its own commit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benchmarks/provenance.sh
@@ -27,6 +29,7 @@ else
     graphs=${GRAPHS:-watercolor oil oil_kuwahara charcoal} sizes=${SIZES:-512x512 1920x1080}
 fi
 mkdir -p "$out"
+only=${ONLY:-bench tradeoff edit}
 stamp=$(provenance "$atelier")
 for graph in $graphs; do
     for size in $sizes; do
@@ -35,19 +38,25 @@ for graph in $graphs; do
         frames=10
         [[ $size == 1920x1080 ]] && frames=3
         [[ "${SMOKE:-0}" == 1 ]] && frames=1
-        { echo "$stamp"; echo; "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$frames"; } > "$dir/bench.md"
-        "$atelier" bench "graphs/$graph.ron" --size "$size" --tradeoff --frames "$frames" -o "$dir" > /dev/null
-        { echo "$stamp"; echo; cat "$dir/tradeoff.md"; } > "$dir/tradeoff.md.new"
-        mv "$dir/tradeoff.md.new" "$dir/tradeoff.md"
-        edits="lighting.shading"
-        [[ $graph == watercolor ]] && edits="lighting.shading darken.intensity"
-        {
-            echo "$stamp"
-            for edit in $edits; do
-                echo
-                "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$((frames * 2))" --warmup 1 --edit "$edit"
-            done
-        } > "$dir/edit.md"
+        if [[ " $only " == *" bench "* ]]; then
+            { echo "$stamp"; echo; "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$frames"; } > "$dir/bench.md"
+        fi
+        if [[ " $only " == *" tradeoff "* ]]; then
+            "$atelier" bench "graphs/$graph.ron" --size "$size" --tradeoff --frames "$frames" -o "$dir" > /dev/null
+            { echo "$stamp"; echo; cat "$dir/tradeoff.md"; } > "$dir/tradeoff.md.new"
+            mv "$dir/tradeoff.md.new" "$dir/tradeoff.md"
+        fi
+        if [[ " $only " == *" edit "* ]]; then
+            edits="lighting.shading"
+            [[ $graph == watercolor ]] && edits="lighting.shading darken.intensity"
+            {
+                echo "$stamp"
+                for edit in $edits; do
+                    echo
+                    "$atelier" bench "graphs/$graph.ron" --size "$size" --frames "$((frames * 2))" --warmup 1 --edit "$edit"
+                done
+            } > "$dir/edit.md"
+        fi
         echo "wrote $dir"
     done
 done

@@ -230,7 +230,9 @@ pub struct Renderer {
 }
 
 /// The pass cache's default budget: plans whose targets fit it each keep their own texture.
-pub const PASS_CACHE_BUDGET: u64 = 512 << 20;
+/// The style graphs at 1920x1080 take 0.37 to 0.65 GB that way (`atelier check --plan`,
+/// "without reuse"); a 4k oil graph does not fit and stays pooled.
+pub const PASS_CACHE_BUDGET: u64 = 1 << 30;
 
 /// A decoded image's cache key: its path and the size it was decoded at (0x0: its own).
 type ImageKey = (PathBuf, u32, u32);

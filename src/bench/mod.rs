@@ -62,6 +62,8 @@ pub struct BenchReport {
     pub frame: Spread,
     /// CPU time to record and submit one frame (no GPU wait), in steady state.
     pub encode: Spread,
+    /// The recording part of `encode`, before the driver's submit.
+    pub record: Spread,
     /// The timed frames submitted back to back with one wait at the end.
     pub throughput: Throughput,
     /// Bytes every pass reads and writes at this size, summed (`Plan::traffic`).
@@ -119,12 +121,13 @@ fn frame_times(
     request: &RenderRequest,
     warmup: usize,
     frames: usize,
-) -> Result<(Plan, Spread, Spread), String> {
+) -> Result<(Plan, FrameTimes), String> {
     let plan = renderer
         .compile(project, graph, request)
         .map_err(|e| e.to_string())?;
     let mut samples = Vec::with_capacity(frames);
     let mut encode = Vec::with_capacity(frames);
+    let mut record = Vec::with_capacity(frames);
     for i in 0..warmup + frames {
         let t = Instant::now();
         let stats = renderer
@@ -133,9 +136,24 @@ fn frame_times(
         if i >= warmup {
             samples.push(t.elapsed().as_secs_f64() * 1e3);
             encode.push(stats.encode_ms);
+            record.push(stats.record_ms);
         }
     }
-    Ok((plan, Spread::of(samples), Spread::of(encode)))
+    Ok((
+        plan,
+        FrameTimes {
+            frame: Spread::of(samples),
+            encode: Spread::of(encode),
+            record: Spread::of(record),
+        },
+    ))
+}
+
+/// A frame's wall time, its encode + submit time and the recording part of that.
+struct FrameTimes {
+    frame: Spread,
+    encode: Spread,
+    record: Spread,
 }
 
 /// Runs the benchmark of one graph.
@@ -153,7 +171,12 @@ pub fn bench(
         target: o.target.clone(),
         ..Default::default()
     };
-    let (plan, frame, encode) = frame_times(renderer, project, graph, &request, o.warmup, frames)?;
+    let (plan, times) = frame_times(renderer, project, graph, &request, o.warmup, frames)?;
+    let FrameTimes {
+        frame,
+        encode,
+        record,
+    } = times;
     let (passes, used_gpu) = pass_costs(renderer, project, graph, &request, &plan, frames)?;
     let in_flight = renderer
         .execute_in_flight(project, graph, &request, &plan, frames)
@@ -188,14 +211,16 @@ pub fn bench(
         target: Some(SocketRef::new("c", "color")),
         ..request.clone()
     };
-    let (_, trivial_pass, _) = frame_times(
+    let trivial_pass = frame_times(
         renderer,
         project,
         &trivial_graph,
         &trivial_request,
         o.warmup,
         frames,
-    )?;
+    )?
+    .1
+    .frame;
 
     let intermediate = intermediate_target(graph, &plan);
     let mut intermediate_frame = None;
@@ -204,7 +229,11 @@ pub fn bench(
             target: SocketRef::parse(t).ok(),
             ..request.clone()
         };
-        intermediate_frame = Some(frame_times(renderer, project, graph, &req, o.warmup, frames)?.1);
+        intermediate_frame = Some(
+            frame_times(renderer, project, graph, &req, o.warmup, frames)?
+                .1
+                .frame,
+        );
     }
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
     Ok(BenchReport {
@@ -222,6 +251,7 @@ pub fn bench(
         .to_string(),
         frame,
         encode,
+        record,
         throughput,
         traffic_bytes,
         bandwidth_floor,
@@ -324,6 +354,7 @@ impl BenchReport {
             "encode + submit on the CPU (no wait; a prepared plan)",
             &self.encode,
         ));
+        s.push_str(&row("of which recording, before the submit", &self.record));
         s.push_str(&row("one trivial full-screen pass", &self.trivial_pass));
         s.push_str(&format!(
             "| throughput: {} frames in flight, one wait | {:.3} ms per frame ({:.1} fps) | | |\n",

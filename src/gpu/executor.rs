@@ -43,6 +43,10 @@ pub struct FrameStats {
     /// CPU time to record the frame's commands and submit them (no waiting): what a GPU
     /// faster than the CPU would wait on.
     pub encode_ms: f64,
+    /// The recording part of `encode_ms`, up to the submission: what Atelier and wgpu spend
+    /// per frame. The rest is the driver's submit, which on a CPU adapter shares the cores with
+    /// the rasterizer threads the submission wakes.
+    pub record_ms: f64,
 }
 
 /// A colour target of the scene pass: its view, format and clear value.
@@ -594,7 +598,9 @@ impl Executor {
         let resolve = query
             .as_ref()
             .map(|q| resolve_timestamps(ctx, &mut encoder, q, plan.passes.len()));
-        ctx.queue.submit([encoder.finish()]);
+        let commands = encoder.finish();
+        stats.record_ms = encode_start.elapsed().as_secs_f64() * 1e3;
+        ctx.queue.submit([commands]);
         stats.encode_ms = encode_start.elapsed().as_secs_f64() * 1e3;
         if let Some(read) = resolve {
             read_timestamps(ctx, &read, plan, &mut stats)?;
