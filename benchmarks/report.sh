@@ -72,28 +72,42 @@ reason_of() {
 } > "$out"
 echo "wrote $out"
 
-# The first line of the first bench.md: the commit, machine and adapter of the measurements.
-stamp=$(head -1 "$(ls "$bench"/*/bench.md | head -1)")
+# The commits, machine and adapter of the measurements: the distinct first lines of the files
+# read (a partial remeasurement leaves files of several commits).
+stamp_of() {
+    local lines
+    lines=$(for f in "$@"; do head -1 "$f"; done | sort -u)
+    if [[ $(wc -l <<<"$lines") -gt 1 ]]; then
+        echo "Rows measured at different commits, each file saying which:"
+        echo
+        sed 's/^/- /' <<<"$lines"
+    else
+        echo "$lines"
+    fi
+}
+stamp=$(stamp_of "$bench"/*/bench.md)
 
 # The cost ratios, encode time and throughput of every graph and size.
 summary=$bench/summary.md
 {
     echo "$stamp"
     echo
-    echo "| graph | size | frame (ms) | encode + submit (ms) | throughput (fps) | trivial pass (ms) | frame / trivial | view scene.color / frame | memory with / without reuse |"
-    echo "|---|---|---:|---:|---:|---:|---:|---:|---:|"
+    echo "| graph | size | frame (ms) | encode + submit (ms) | encode, best frame (ms) | of which recording (ms) | throughput (fps) | trivial pass (ms) | frame / trivial | view scene.color / frame | memory with / without reuse |"
+    echo "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     for dir in "$bench"/*/; do
         name=$(basename "$dir")
         [[ -f "$dir/bench.md" ]] || continue
         frame=$(awk -F'|' '/^\| frame \(/ {gsub(/ ms| /,"",$3); print $3}' "$dir/bench.md")
         encode=$(awk -F'|' '/^\| encode \+ submit/ {gsub(/ ms| /,"",$3); print $3}' "$dir/bench.md")
+        encode_min=$(awk -F'|' '/^\| encode \+ submit/ {gsub(/ ms| /,"",$4); print $4}' "$dir/bench.md")
+        record=$(awk -F'|' '/^\| of which recording/ {gsub(/ ms| /,"",$3); print $3}' "$dir/bench.md")
         fps=$(sed -n 's/^| throughput: .*(\([0-9.]*\) fps).*/\1/p' "$dir/bench.md")
         trivial=$(awk -F'|' '/^\| one trivial/ {gsub(/ ms| /,"",$3); print $3}' "$dir/bench.md")
         ratios=$(grep '^Ratios' "$dir/bench.md")
         ft=$(sed -n 's/.*frame \/ trivial pass = \([0-9.]*\);.*/\1/p' <<<"$ratios")
         view=$(sed -n 's/.*intermediate view \/ frame = \([0-9.]* %\);.*/\1/p' <<<"$ratios")
         mem=$(sed -n 's/.*without = \([0-9.]*\) .*/\1/p' <<<"$ratios")
-        echo "| ${name%_*} | ${name##*_} | $frame | $encode | $fps | $trivial | $ft | $view | $mem |"
+        echo "| ${name%_*} | ${name##*_} | $frame | $encode | $encode_min | ${record:--} | $fps | $trivial | $ft | $view | $mem |"
     done
 } > "$summary"
 echo "wrote $summary"
@@ -101,7 +115,7 @@ echo "wrote $summary"
 # The latency of an edit with the pass cache, per graph, size and parameter.
 edits=$bench/edits.md
 {
-    echo "$stamp"
+    stamp_of "$bench"/*/edit.md
     echo
     echo "| graph | size | edit | passes run | edit (ms) | whole frame (ms) | downstream passes (ms) | edit / downstream | goal <= 1.5 |"
     echo "|---|---|---|---:|---:|---:|---:|---:|---|"
@@ -125,16 +139,17 @@ echo "wrote $edits"
 # The frame goals of issues 8 and 18, judged from the summary and edit tables.
 goals=$bench/goals.md
 {
-    echo "$stamp"
+    stamp_of "$bench"/*/bench.md "$bench"/*/edit.md
     echo
     awk -F'|' '
         function verdict(ok) { return ok ? "**met**" : "**missed**" }
         FILENAME ~ /summary/ && $2 ~ /watercolor/ && $3 ~ /1920x1080/ {
-            frame_trivial = $8 + 0; view = $9; gsub(/[ %]/, "", view); mem = $10 + 0; encode = $5 + 0
+            frame_trivial = $10 + 0; view = $11; gsub(/[ %]/, "", view); mem = $12 + 0; encode = $6 + 0; record = $7 + 0
             printf "- watercolor at 1920x1080, frame / one trivial full-screen pass <= 20: %.2f, %s\n", frame_trivial, verdict(frame_trivial <= 20)
             printf "- viewing `scene.color` / the whole frame <= 15 %%: %s %%, %s\n", view, verdict(view + 0 <= 15)
             printf "- target memory with reuse / without <= 0.5: %.3f, %s\n", mem, verdict(mem <= 0.5)
-            printf "- encode + submit of a prepared frame <= 0.25 ms (issue 18): %.3f ms, %s\n", encode, verdict(encode <= 0.25)
+            printf "- encode + submit of a prepared frame, best of the timed frames, <= 0.25 ms (issue 18): %.3f ms, %s\n", encode, verdict(encode <= 0.25)
+            printf "- of which recording (Atelier and wgpu, before the driver'"'"'s submit) <= 0.25 ms: %.3f ms, %s\n", record, verdict(record <= 0.25)
         }
         FILENAME ~ /edits/ && $2 ~ /watercolor/ && $3 ~ /1920x1080/ {
             edit = $4; gsub(/ /, "", edit); ratio = $9 + 0

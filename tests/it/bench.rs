@@ -204,8 +204,16 @@ fn the_performance_page_cites_figures_only_from_generated_files() {
             let path = root.join(file);
             let text = std::fs::read_to_string(&path)
                 .unwrap_or_else(|e| panic!("line {}: {file}: {e}", n + 1));
+            // One commit, or several (a partial remeasurement), each named.
+            let named = text.starts_with("Measured at commit `")
+                || (text.starts_with("Rows measured at different commits")
+                    && text
+                        .lines()
+                        .skip(2)
+                        .take_while(|l| !l.is_empty())
+                        .all(|l| l.starts_with("- Measured at commit `")));
             assert!(
-                text.starts_with("Measured at commit `"),
+                named,
                 "{file} does not name its commit, machine and adapter"
             );
             assert_eq!(
