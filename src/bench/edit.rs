@@ -154,39 +154,55 @@ fn edited(
     (g, r)
 }
 
-/// Times `frames` changes of the parameter (after `warmup`), alternating its two values;
-/// returns the times and the passes the last change ran.
-#[allow(clippy::too_many_arguments)]
-fn time_changes(
-    renderer: &mut Renderer,
-    project: &Project,
-    graph: &LoadedGraph,
-    request: &RenderRequest,
-    setter: &Setter,
-    edit: &SocketRef,
+/// One edit to time: the graph and request it applies to, how the value is set, the two values
+/// it alternates between, and how many changes to warm up with and to time.
+struct EditRun<'a> {
+    project: &'a Project,
+    graph: &'a LoadedGraph,
+    request: &'a RenderRequest,
+    setter: &'a Setter,
+    edit: &'a SocketRef,
     values: (f64, f64),
     warmup: usize,
     frames: usize,
-) -> Result<(Spread, usize), String> {
-    let mut samples = Vec::with_capacity(frames);
-    let mut ran = 0;
-    for i in 0..warmup + frames + 1 {
-        let value = if i % 2 == 0 { values.0 } else { values.1 };
-        let (g, r) = edited(graph, request, setter, edit, value);
-        let t = Instant::now();
-        let mut plan = renderer
-            .compile(project, &g, &r)
-            .map_err(|e| e.to_string())?;
-        let stats = renderer
-            .execute_resolving(project, &g, &r, &mut plan)
-            .map_err(|e| e.to_string())?;
-        // The first render fills the cache; it is no edit.
-        if i > warmup {
-            samples.push(t.elapsed().as_secs_f64() * 1e3);
-        }
-        ran = stats.passes.iter().filter(|p| !p.cached).count();
+}
+
+impl EditRun<'_> {
+    /// Times `frames` changes of the parameter (after `warmup`) with the pass cache at
+    /// `cache` (`None`: off), alternating its two values; returns the times and the passes the
+    /// last change ran. The cache is left off.
+    fn time(&self, renderer: &mut Renderer, cache: Option<u64>) -> Result<(Spread, usize), String> {
+        renderer.set_pass_cache(cache);
+        let timed = self.changes(renderer);
+        renderer.set_pass_cache(None);
+        timed
     }
-    Ok((Spread::of(samples), ran))
+
+    fn changes(&self, renderer: &mut Renderer) -> Result<(Spread, usize), String> {
+        let mut samples = Vec::with_capacity(self.frames);
+        let mut ran = 0;
+        for i in 0..self.warmup + self.frames + 1 {
+            let value = if i % 2 == 0 {
+                self.values.0
+            } else {
+                self.values.1
+            };
+            let (g, r) = edited(self.graph, self.request, self.setter, self.edit, value);
+            let t = Instant::now();
+            let mut plan = renderer
+                .compile(self.project, &g, &r)
+                .map_err(|e| e.to_string())?;
+            let stats = renderer
+                .execute_resolving(self.project, &g, &r, &mut plan)
+                .map_err(|e| e.to_string())?;
+            // The first render fills the cache; it is no edit.
+            if i > self.warmup {
+                samples.push(t.elapsed().as_secs_f64() * 1e3);
+            }
+            ran = stats.passes.iter().filter(|p| !p.cached).count();
+        }
+        Ok((Spread::of(samples), ran))
+    }
 }
 
 /// Runs the edit benchmark of `edit` (`node.param`).
@@ -217,31 +233,18 @@ pub fn bench_edit(
         .filter(|c| downstream.contains(&c.pass))
         .map(|c| c.time.median_ms)
         .sum();
-    renderer.set_pass_cache(None);
-    let (full_frame, _) = time_changes(
-        renderer,
+    let run = EditRun {
         project,
         graph,
         request,
-        &setter,
+        setter: &setter,
         edit,
-        (v0, v1),
+        values: (v0, v1),
         warmup,
         frames,
-    )?;
-    renderer.set_pass_cache(Some(PASS_CACHE_BUDGET));
-    let (latency, passes_run) = time_changes(
-        renderer,
-        project,
-        graph,
-        request,
-        &setter,
-        edit,
-        (v0, v1),
-        warmup,
-        frames,
-    )?;
-    renderer.set_pass_cache(None);
+    };
+    let (full_frame, _) = run.time(renderer, None)?;
+    let (latency, passes_run) = run.time(renderer, Some(PASS_CACHE_BUDGET))?;
     let ratio = latency.median_ms / downstream_ms.max(1e-9);
     Ok(EditReport {
         graph: graph.path.display().to_string(),
