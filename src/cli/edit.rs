@@ -49,8 +49,11 @@ pub(super) fn run(project: Option<&Path>, args: &EditArgs) -> anyhow::Result<Exi
     options.scene = args.scene.clone();
     options.size = args.size;
     options.tier = args.quality;
+    // The editor's own state (recovery files, layout, recent files) elsewhere, e.g. for CI.
     if let Some(dir) = std::env::var_os("ATELIER_RECOVERY_DIR") {
-        options.recovery_dir = Some(PathBuf::from(dir));
+        let dir = PathBuf::from(dir);
+        options.settings = Some(dir.join("editor.ron"));
+        options.recovery_dir = Some(dir);
     }
     crate::editor::run(options).map_err(anyhow::Error::msg)?;
     Ok(ExitCode::SUCCESS)

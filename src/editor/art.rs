@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 /// What a drag in the viewport does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Tool {
+    /// Zoom and pan the picture (Alt: orbit the camera); a click selects an object.
+    View,
     /// Orbit, pan and zoom the camera.
     Camera,
     /// Paint control values with the brush.
@@ -89,7 +91,7 @@ const PRESET_RESCAN: std::time::Duration = std::time::Duration::from_millis(700)
 impl Default for ArtPanel {
     fn default() -> Self {
         ArtPanel {
-            tool: Tool::Camera,
+            tool: Tool::View,
             brush: Brush::default(),
             mesh: None,
             proxy: None,
@@ -327,6 +329,13 @@ pub struct ArtView<'a> {
     pub project_root: &'a Path,
     /// Why art cannot be edited (no scene, unreadable sidecar), if so.
     pub disabled: Option<String>,
+    /// The file the art direction is saved in (the scene's sidecar).
+    pub sidecar: Option<&'a Path>,
+    /// Each channel of [`CHANNELS`] with its control map and the graphs that read it
+    /// (`super::art_scope::channel_label`).
+    pub channel_labels: Vec<String>,
+    /// What the open graph does with each channel (`super::art_scope::open_graph_use`).
+    pub channel_use: Vec<String>,
 }
 
 impl ArtPanel {
@@ -340,8 +349,28 @@ impl ArtPanel {
             ui.label("the scene loads with the first render");
             return actions;
         };
+        if let Some(sidecar) = view.sidecar {
+            // The folder resolved (the file may not exist until the first save).
+            let sidecar = match (sidecar.parent(), sidecar.file_name()) {
+                (Some(dir), Some(name)) => std::fs::canonicalize(dir)
+                    .map(|d| d.join(name))
+                    .unwrap_or_else(|_| sidecar.to_path_buf()),
+                _ => sidecar.to_path_buf(),
+            };
+            let root = std::fs::canonicalize(view.project_root)
+                .unwrap_or_else(|_| view.project_root.to_path_buf());
+            let file = sidecar.strip_prefix(&root).unwrap_or(&sidecar).display();
+            ui.label(
+                egui::RichText::new(format!(
+                    "Paint, proxies and materials belong to the scene, saved in {file}: every graph that renders this scene sees them."
+                ))
+                .small(),
+            );
+        }
         ui.horizontal_wrapped(|ui| {
             ui.label("viewport drag:");
+            ui.selectable_value(&mut self.tool, Tool::View, "view")
+                .on_hover_text("zoom and pan the picture; Alt+drag orbits the camera");
             ui.selectable_value(&mut self.tool, Tool::Camera, "camera");
             ui.selectable_value(&mut self.tool, Tool::Paint, "paint");
             ui.selectable_value(&mut self.tool, Tool::MoveProxy, "move proxy");
@@ -361,7 +390,7 @@ impl ArtPanel {
             });
         egui::CollapsingHeader::new("PaintFX")
             .default_open(true)
-            .show(ui, |ui| self.paint_ui(ui, &mut actions));
+            .show(ui, |ui| self.paint_ui(ui, view, &mut actions));
         egui::CollapsingHeader::new("Proxies")
             .default_open(false)
             .show(ui, |ui| self.proxy_ui(ui, view.art, &mut actions));
@@ -393,14 +422,27 @@ impl ArtPanel {
         actions
     }
 
-    fn paint_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<ArtAction>) {
+    fn paint_ui(&mut self, ui: &mut egui::Ui, view: &ArtView, actions: &mut Vec<ArtAction>) {
+        let channel = self.brush.channel.min(CHANNELS.len() - 1);
+        let label = |i: usize| {
+            view.channel_labels
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| CHANNELS[i].to_string())
+        };
         egui::ComboBox::from_label("channel")
-            .selected_text(CHANNELS[self.brush.channel.min(CHANNELS.len() - 1)])
+            .selected_text(CHANNELS[channel])
             .show_ui(ui, |ui| {
-                for (i, c) in CHANNELS.iter().enumerate() {
-                    ui.selectable_value(&mut self.brush.channel, i, *c);
+                for i in 0..CHANNELS.len() {
+                    ui.selectable_value(&mut self.brush.channel, i, label(i));
                 }
-            });
+            })
+            .response
+            .on_hover_text(label(channel));
+        ui.label(egui::RichText::new(label(channel)).small());
+        if let Some(use_here) = view.channel_use.get(channel) {
+            ui.label(egui::RichText::new(use_here).small().italics());
+        }
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.brush.negative, false, "positive");
             ui.selectable_value(&mut self.brush.negative, true, "negative");

@@ -32,6 +32,9 @@ pub enum CanvasAction {
         link: Option<DroppedWire>,
     },
     Move(Vec<(String, (f32, f32))>),
+    /// A drag of this one node ended with the pointer here (screen points): dropped on a
+    /// wire, it is inserted into it.
+    Dropped(String, Pos2),
     /// A frame dragged by its title bar by (dx, dy) graph points; its nodes come along.
     MoveFrame(usize, (f32, f32)),
     View(SocketRef),
@@ -99,6 +102,8 @@ pub struct Canvas {
     present: BTreeSet<String>,
     /// A view the app asked for (fit, or a benchmark's fixed view), applied next frame.
     requested_view: Option<TSTransform>,
+    /// The nodes the drag in progress has moved.
+    dragging: BTreeSet<String>,
     /// How many times the widget state was rebuilt (diagnostics and benchmarks).
     pub rebuilds: u64,
     /// The graph is fitted into view once the canvas has kept its size for a frame (the
@@ -123,6 +128,7 @@ impl Default for Canvas {
             screen: None,
             present: BTreeSet::new(),
             requested_view: None,
+            dragging: BTreeSet::new(),
             rebuilds: 0,
             fit_pending: true,
         }
@@ -142,6 +148,16 @@ impl Canvas {
     /// A graph-space point on screen (as of the last frame).
     pub fn to_screen(&self, p: Pos2) -> Pos2 {
         self.to_global * p
+    }
+
+    /// Where the canvas is on screen (as of the last frame).
+    pub fn screen_rect(&self) -> Option<Rect> {
+        self.screen
+    }
+
+    /// The graph point at a screen point (as of the last frame).
+    pub fn to_graph(&self, p: Pos2) -> Pos2 {
+        self.to_global.inverse() * p
     }
 
     /// The graph point at the middle of the canvas (as of the last frame): where a node added
@@ -204,6 +220,24 @@ impl Canvas {
         }
     }
 
+    /// Frames `nodes` (zoom to selection, F); with none, the whole graph. Never closer than
+    /// 1:1.
+    pub fn frame_nodes(&mut self, graph: &Graph, nodes: &[String]) {
+        if nodes.is_empty() {
+            return self.fit(graph);
+        }
+        let mut bounds = Rect::NOTHING;
+        for n in nodes.iter().filter_map(|id| graph.nodes.get(id)) {
+            bounds = bounds.union(Rect::from_min_size(
+                Pos2::new(n.pos.0, n.pos.1),
+                NODE_EXTENT,
+            ));
+        }
+        if let Some((center, scale)) = self.fitting_bounds(bounds) {
+            self.look_at(center, scale);
+        }
+    }
+
     fn fitting(&self, graph: &Graph) -> Option<(Pos2, f32)> {
         let mut bounds = Rect::NOTHING;
         for n in graph.nodes.values() {
@@ -218,6 +252,11 @@ impl Canvas {
                 egui::vec2(f.size.0, f.size.1),
             ));
         }
+        self.fitting_bounds(bounds)
+    }
+
+    /// The view that shows `bounds` (graph points) whole, at most at 1:1.
+    fn fitting_bounds(&self, bounds: Rect) -> Option<(Pos2, f32)> {
         if !bounds.is_positive() {
             return None;
         }
@@ -457,8 +496,17 @@ impl Canvas {
         if !moved.is_empty() {
             for (id, p) in &moved {
                 self.positions.insert(id.clone(), *p);
+                self.dragging.insert(id.clone());
             }
             actions.push(CanvasAction::Move(moved));
+        }
+        if ui.input(|i| !i.pointer.any_down()) && !self.dragging.is_empty() {
+            let dragged = std::mem::take(&mut self.dragging);
+            if let (1, Some(at)) = (dragged.len(), ui.ctx().pointer_latest_pos())
+                && let Some(id) = dragged.into_iter().next()
+            {
+                actions.push(CanvasAction::Dropped(id, at));
+            }
         }
         self.minimap(ui, graph, screen, decor);
         actions
@@ -533,11 +581,42 @@ impl Canvas {
     }
 }
 
+/// How far from a wire (screen points) a dropped node still lands on it.
+pub const WIRE_DROP_DISTANCE: f32 = 24.0;
+
+/// The distance (screen points) from `p` to the wire drawn from an output pin at `a` to an
+/// input pin at `b`: a curve leaving and entering horizontally, as egui-snarl draws it.
+pub fn wire_distance(a: Pos2, b: Pos2, p: Pos2) -> f32 {
+    let reach = ((b.x - a.x).abs() * 0.5).max(40.0);
+    let (c1, c2) = (a + egui::vec2(reach, 0.0), b - egui::vec2(reach, 0.0));
+    let at = |t: f32| {
+        let u = 1.0 - t;
+        (a.to_vec2() * (u * u * u)
+            + c1.to_vec2() * (3.0 * u * u * t)
+            + c2.to_vec2() * (3.0 * u * t * t)
+            + b.to_vec2() * (t * t * t))
+            .to_pos2()
+    };
+    const STEPS: usize = 32;
+    (0..STEPS)
+        .map(|i| {
+            let (s, e) = (
+                at(i as f32 / STEPS as f32),
+                at((i + 1) as f32 / STEPS as f32),
+            );
+            let d = e - s;
+            let t = ((p - s).dot(d) / d.length_sq().max(1e-6)).clamp(0.0, 1.0);
+            (s + d * t).distance(p)
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
 /// The minimap's largest extent on screen (points).
 const MINIMAP_SIZE: egui::Vec2 = egui::vec2(180.0, 130.0);
 
-/// Below this zoom the canvas draws nodes without socket names, buttons or thumbnails.
-const FAR_ZOOM: f32 = 0.4;
+/// Below this zoom the canvas draws nodes as titles only (no socket names, buttons or
+/// thumbnails): the details would need text over 1.3 times its size to stay readable.
+const FAR_ZOOM: f32 = 0.55;
 
 /// Height of a frame's title bar (graph points), where a drag moves the frame.
 const FRAME_TITLE_HEIGHT: f32 = 28.0;
@@ -552,7 +631,7 @@ pub fn frame_title(canvas: &Canvas, frame: &Frame) -> Rect {
 }
 
 /// The least zoom a graph opens at: above [`FAR_ZOOM`], so names and thumbnails show.
-const OPEN_ZOOM: f32 = 0.6;
+const OPEN_ZOOM: f32 = 0.65;
 
 /// Room kept between an output's name and the node's right edge, where the pin sits.
 const OUTPUT_PIN_ROOM: f32 = 22.0;

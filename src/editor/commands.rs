@@ -9,7 +9,13 @@ use super::presets::ShelfAction;
 use super::state::{EditorApp, LogLevel};
 use crate::graph::{Graph, SocketRef, edit};
 use crate::registry::Registry;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// The undo gesture of placing a new node (its add and the moves until the click).
+const PLACING: &str = "placing";
+
+/// Where the pointer holds a node being placed, from its top-left corner (graph points).
+const PLACING_GRIP: egui::Vec2 = egui::vec2(90.0, 14.0);
 
 /// What a panel, a window or a shortcut asks for. Panels draw from the app and change only
 /// their own widget state; everything else comes back as one of these.
@@ -26,6 +32,13 @@ pub(super) enum Action {
     Undo,
     Redo,
     OpenPalette,
+    /// Shift+A: the palette at the pointer; the new node then follows the pointer until a
+    /// click puts it down (Escape takes it back).
+    OpenPaletteAtPointer,
+    /// The node being placed goes down where it is (a click).
+    PlaceNode,
+    /// The node being placed is taken back (Escape).
+    CancelPlacing,
     /// Find node (Ctrl+F).
     OpenFind,
     /// Brings a node to the middle of the canvas and into the inspector.
@@ -72,6 +85,13 @@ pub(super) enum Action {
         scroll: f32,
         view_height: f32,
     },
+    /// Zoom, pan, A/B compare and the pop-out of the viewer.
+    Viewer(super::viewport::ViewerAction),
+    /// Opens the file dialog for Open or Save As.
+    FileDialog(super::dialog::Purpose),
+    SaveAs(PathBuf),
+    /// Frames the selected nodes (F), or all of them when none is selected.
+    FrameSelected(Vec<String>),
     /// The orbit camera turned or panned by a drag (points) and zoomed by the wheel.
     Orbit {
         rotate: Option<egui::Vec2>,
@@ -100,7 +120,28 @@ impl EditorApp {
             Action::Quit => self.replace_asking(super::prompt::Replacing::Quit),
             Action::Undo => self.undo(),
             Action::Redo => self.redo(),
-            Action::OpenPalette => self.panels.palette_open = true,
+            Action::OpenPalette => {
+                self.panels.palette_open = true;
+                self.panels.place_at_pointer = false;
+            }
+            Action::OpenPaletteAtPointer => {
+                self.panels.palette_open = true;
+                self.panels.place_at_pointer = true;
+            }
+            Action::PlaceNode => {
+                if self.panels.placing.take().is_some() {
+                    self.doc.end_gesture();
+                }
+            }
+            Action::CancelPlacing => {
+                if let Some(id) = self.panels.placing.take() {
+                    self.doc.end_gesture();
+                    self.undo();
+                    if self.focus.as_deref() == Some(id.as_str()) {
+                        self.focus = None;
+                    }
+                }
+            }
             Action::OpenFind => self.panels.find_open = true,
             Action::JumpTo(id) => {
                 if let Some(node) = self.doc.graph().nodes.get(&id) {
@@ -109,8 +150,12 @@ impl EditorApp {
                 }
             }
             Action::AddFromPalette(kind) => {
-                let at = self.canvas.view_center() - super::canvas::NODE_EXTENT / 2.0;
-                self.add_node(&kind, (at.x, at.y));
+                if std::mem::take(&mut self.panels.place_at_pointer) {
+                    self.start_placing(ctx, &kind);
+                } else {
+                    let at = self.canvas.view_center() - super::canvas::NODE_EXTENT / 2.0;
+                    self.add_node(&kind, (at.x, at.y));
+                }
             }
             Action::Fit => self.canvas.fit(self.doc.graph()),
             Action::Arrange => {
@@ -152,6 +197,21 @@ impl EditorApp {
                 self.changed();
             }
             Action::Rerender => self.changed(),
+            Action::Viewer(a) => self.viewer_action(a),
+            Action::FileDialog(purpose) => {
+                let path = self.doc.path();
+                let folder = path
+                    .parent()
+                    .map(Path::to_path_buf)
+                    .unwrap_or_else(|| self.session.project.root.clone());
+                let name = path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                self.dialogs.open(purpose, &folder, &name);
+            }
+            Action::SaveAs(path) => self.save_as(&path),
+            Action::FrameSelected(nodes) => self.canvas.frame_nodes(self.doc.graph(), &nodes),
             Action::AcceptRecovery => self.accept_recovery(),
             Action::DiscardRecovery => self.discard_recovery(),
             Action::Probe(x, y) => self.probe_at(x, y),
@@ -239,6 +299,105 @@ impl EditorApp {
     fn layout(&mut self, gesture: Option<&str>, f: impl FnOnce(&mut Graph)) {
         self.doc.edit(gesture, f);
         self.refusal = None;
+    }
+
+    /// Adds a node of `kind` under the pointer that follows it until placed: the add and
+    /// every move until the click are one undo step.
+    fn start_placing(&mut self, ctx: &egui::Context, kind: &str) {
+        let pointer = ctx.pointer_latest_pos().map(|p| self.canvas.to_graph(p));
+        let at = pointer.unwrap_or_else(|| self.canvas.view_center()) - PLACING_GRIP;
+        let id = self.apply(Some(PLACING), |g, r| {
+            edit::add_node(g, r, kind, (at.x, at.y)).map_err(String::from)
+        });
+        if let Some(id) = id {
+            self.focus = Some(id.clone());
+            self.panels.placing = Some(id);
+        }
+    }
+
+    /// Moves the node being placed under the pointer (each frame while placing).
+    pub(super) fn follow_pointer(&mut self, ctx: &egui::Context) {
+        let Some(id) = self.panels.placing.clone() else {
+            return;
+        };
+        let Some(pointer) = ctx.pointer_latest_pos() else {
+            return;
+        };
+        let at = self.canvas.to_graph(pointer) - PLACING_GRIP;
+        if self
+            .doc
+            .graph()
+            .nodes
+            .get(&id)
+            .is_some_and(|n| n.pos != (at.x, at.y))
+        {
+            self.layout(Some(PLACING), |g| {
+                if let Some(n) = g.nodes.get_mut(&id) {
+                    n.pos = (at.x, at.y);
+                }
+            });
+        }
+    }
+
+    /// A node without links dropped on a wire goes into it: the wire's source feeds the
+    /// node's first input of the wire's type and the node's first output of that type feeds
+    /// the wire's destination. Part of the move's undo step; a refused link (types) undoes
+    /// nothing but the insertion and says why.
+    pub fn insert_on_wire(&mut self, id: &str, at: egui::Pos2) {
+        let graph = self.doc.graph();
+        let registry = &self.session.project.registry;
+        if graph
+            .links
+            .iter()
+            .any(|l| l.from().node == id || l.to().node == id)
+        {
+            return;
+        }
+        let Some(kind) = graph.nodes.get(id).and_then(|n| registry.get(&n.kind)) else {
+            return;
+        };
+        let nearest = graph
+            .links
+            .iter()
+            .filter_map(|l| {
+                let a = self.canvas.pin_rect(l.from(), true)?.center();
+                let b = self.canvas.pin_rect(l.to(), false)?.center();
+                Some((super::canvas::wire_distance(a, b, at), l))
+            })
+            .filter(|(d, _)| *d <= super::canvas::WIRE_DROP_DISTANCE)
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|(_, l)| l.clone());
+        let Some(link) = nearest else {
+            return;
+        };
+        let (from, to) = (link.from().clone(), link.to().clone());
+        let Some(ty) = graph
+            .nodes
+            .get(&from.node)
+            .and_then(|n| registry.get(&n.kind))
+            .and_then(|k| k.desc.outputs.iter().find(|o| o.name == from.socket))
+            .map(|o| o.ty)
+        else {
+            return;
+        };
+        let input = kind.desc.inputs.iter().find(|s| s.ty == ty);
+        let output = kind.desc.outputs.iter().find(|s| s.ty == ty);
+        let (Some(input), Some(output)) = (input, output) else {
+            self.refuse(format!(
+                "`{id}` was not inserted into {from} → {to}: it has no {ty:?} input and output"
+            ));
+            return;
+        };
+        let (input, output) = (
+            SocketRef::new(id.to_string(), input.name.clone()),
+            SocketRef::new(id.to_string(), output.name.clone()),
+        );
+        self.apply(Some("move"), |g, r| {
+            edit::disconnect(g, &from, &to);
+            edit::connect(g, r, from.clone(), input).map_err(String::from)?;
+            edit::connect(g, r, output, to.clone()).map_err(String::from)?;
+            Ok(())
+        });
     }
 
     pub fn add_node(&mut self, kind: &str, pos: (f32, f32)) -> Option<String> {
@@ -383,6 +542,7 @@ impl EditorApp {
                     }
                 }
             }),
+            CanvasAction::Dropped(id, at) => self.insert_on_wire(&id, at),
             CanvasAction::MoveFrame(i, delta) => {
                 self.layout(Some("move frame"), |g| edit::move_frame(g, i, delta))
             }

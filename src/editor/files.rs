@@ -71,6 +71,8 @@ impl EditorApp {
                     LogLevel::Info,
                     format!("saved {}", self.doc.path().display()),
                 );
+                let path = self.doc.path().to_path_buf();
+                self.settings.now.remember(&path);
                 if let Some(dir) = &self.files.recovery_dir {
                     remove_if_there(&recovery::file_for(dir, self.doc.path()));
                     remove_if_there(&recovery::art_file_for(dir, self.doc.path()));
@@ -80,6 +82,60 @@ impl EditorApp {
                 LogLevel::Error,
                 format!("not saved (the file on disk is unchanged): {e}"),
             ),
+        }
+    }
+
+    /// Saves the graph under a new name (Save As…): the scene path is rebased for the new
+    /// folder, the recovery files of the old name go, and the new name is remembered.
+    pub fn save_as(&mut self, path: &Path) {
+        let mut path = path.to_path_buf();
+        if path.extension().is_none() {
+            path.set_extension("ron");
+        }
+        let canonical_dir = |p: &Path| {
+            p.parent()
+                .map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf()))
+        };
+        let (old_dir, new_dir) = (canonical_dir(self.doc.path()), canonical_dir(&path));
+        let scene = self.doc.graph().scene.clone();
+        let mut rebased = false;
+        if let (Some(old), Some(new)) = (old_dir, new_dir)
+            && old != new
+            && !scene.is_empty()
+        {
+            let absolute = std::fs::canonicalize(old.join(&scene)).unwrap_or(old.join(&scene));
+            let relative = super::presets::relative(&new, &absolute)
+                .to_string_lossy()
+                .replace('\\', "/");
+            self.doc.edit(None, |g| g.scene = relative);
+            rebased = true;
+        }
+        let old_path = self.doc.path().to_path_buf();
+        if let Err(e) = self.doc.save_art() {
+            self.log(
+                LogLevel::Error,
+                format!("art direction not saved (the file on disk is unchanged): {e}"),
+            );
+        }
+        match self.doc.save_as(path.clone()) {
+            Ok(()) => {
+                self.log(LogLevel::Info, format!("saved as {}", path.display()));
+                if let Some(dir) = &self.files.recovery_dir {
+                    remove_if_there(&recovery::file_for(dir, &old_path));
+                    remove_if_there(&recovery::art_file_for(dir, &old_path));
+                }
+                self.settings.now.remember(&path);
+            }
+            Err(e) => {
+                if rebased {
+                    // The scene path stays as the old folder needs it.
+                    self.doc.undo();
+                }
+                self.log(
+                    LogLevel::Error,
+                    format!("not saved as {} (nothing was written): {e}", path.display()),
+                )
+            }
         }
     }
 
@@ -109,6 +165,7 @@ impl EditorApp {
                 self.preview.node_errors.clear();
                 self.offer_recovery();
                 self.changed();
+                self.settings.now.remember(path);
                 self.log(LogLevel::Info, format!("opened {}", path.display()));
             }
             Err(e) => self.log(LogLevel::Error, format!("not opened: {e}")),
@@ -273,6 +330,9 @@ impl EditorApp {
         if !self.files.close_requested {
             self.files.close_requested = true;
             self.autosave_now();
+            if let Err(e) = self.settings.flush(true) {
+                eprintln!("atelier edit: {e}");
+            }
         }
     }
 

@@ -177,12 +177,30 @@ fn text_widget(ui: &mut egui::Ui, desc: &ParamDesc, t: &str) -> Option<ParamValu
     out
 }
 
+/// A value to read at a glance: numbers to four significant digits.
+fn rounded(value: &ParamValue) -> String {
+    let short = |v: f64| {
+        let digits = (3 - v.abs().max(1e-12).log10().floor() as i32).clamp(0, 6) as usize;
+        format!("{v:.digits$}")
+    };
+    match value {
+        ParamValue::Number(v) => short(*v),
+        ParamValue::Vector(v) => format!(
+            "({})",
+            v.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
+        ),
+        other => other.to_string(),
+    }
+}
+
 /// The value a scene-relative parameter had in the last render, under its widget (in `auto`
 /// the written value is only the fallback).
 fn in_use_note(ui: &mut egui::Ui, in_use: &[SceneRelative], node: &str, param: &str) {
     if let Some(r) = in_use.iter().find(|r| r.node == node && r.param == param) {
-        ui.label(egui::RichText::new(format!("in use: {} ({})", r.value, r.source)).weak())
-            .on_hover_text("the value the last render used (`atelier check --plan` prints it too)");
+        ui.label(
+            egui::RichText::new(format!("in use: {} ({})", rounded(&r.value), r.source)).weak(),
+        )
+        .on_hover_text("the value the last render used (`atelier check --plan` prints it too)");
     }
 }
 

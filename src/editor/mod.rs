@@ -15,24 +15,30 @@
 //! ```
 
 pub mod art;
+pub mod art_scope;
 pub mod breakdown;
 pub mod camera;
 pub mod canvas;
 mod commands;
+pub mod compare;
+pub mod dialog;
 pub mod document;
 mod files;
 pub mod find;
 pub mod inspector;
+mod menus;
 pub mod palette;
 mod panels;
 pub mod presets;
 mod preview;
 pub mod prompt;
 pub mod recovery;
+pub mod script;
+pub mod settings;
 mod state;
 pub mod timeline;
 pub mod viewer;
-mod viewport;
+pub mod viewport;
 
 pub use files::RecoveryOffer;
 pub use preview::THUMBNAIL_WIDTH;
@@ -50,8 +56,8 @@ pub fn wgpu_setup() -> egui_wgpu::WgpuSetup {
 }
 
 /// Opens the editor window; returns when it closes. `ATELIER_EDIT_SECONDS` (CI) closes it by
-/// itself after that many seconds, and `ATELIER_EDIT_SCREENSHOT` names a PNG to write of the
-/// window just before.
+/// itself after that many seconds, `ATELIER_EDIT_SCREENSHOT` names a PNG to write of the
+/// window just before, and `ATELIER_EDIT_SCRIPT` names a file of input to play ([`script`]).
 pub fn run(options: EditorOptions) -> Result<(), String> {
     let title = format!("Atelier — {}", options.graph.display());
     let native = eframe::NativeOptions {
@@ -70,6 +76,17 @@ pub fn run(options: EditorOptions) -> Result<(), String> {
         .and_then(|s| s.parse::<f64>().ok())
         .map(Duration::from_secs_f64);
     let screenshot = std::env::var_os("ATELIER_EDIT_SCREENSHOT").map(std::path::PathBuf::from);
+    let script = match std::env::var_os("ATELIER_EDIT_SCRIPT") {
+        Some(path) => {
+            let path = std::path::PathBuf::from(path);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("ATELIER_EDIT_SCRIPT {}: {e}", path.display()))?;
+            Some(script::Player::new(
+                script::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?,
+            ))
+        }
+        None => None,
+    };
     let failure = Arc::new(std::sync::Mutex::new(None::<String>));
     let failure_in = failure.clone();
     let result = eframe::run_native(
@@ -92,6 +109,7 @@ pub fn run(options: EditorOptions) -> Result<(), String> {
                 screenshot,
                 asked_screenshot: false,
                 frames: 0,
+                script,
             }))
         }),
     );
@@ -109,6 +127,8 @@ struct Timed {
     screenshot: Option<std::path::PathBuf>,
     asked_screenshot: bool,
     frames: u64,
+    /// Scripted input (`ATELIER_EDIT_SCRIPT`), played once the first picture is drawn.
+    script: Option<script::Player>,
 }
 
 impl eframe::App for Timed {
@@ -158,5 +178,15 @@ impl eframe::App for Timed {
 
     fn on_exit(&mut self) {
         self.app.on_close();
+    }
+
+    fn raw_input_hook(&mut self, _ctx: &egui::Context, raw_input: &mut egui::RawInput) {
+        if let Some(player) = &mut self.script {
+            // Only the events carry the modifiers, as on a slow frame where the chord is
+            // released before the frame ends.
+            raw_input
+                .events
+                .extend(player.events(self.app.plan().is_some()));
+        }
     }
 }

@@ -10,11 +10,26 @@ use super::commands::Action;
 use super::inspector;
 use super::palette;
 use super::presets::Shelf;
+use super::settings::PanelLayout;
 use super::state::{EditorApp, LogLevel};
 use super::timeline::Timeline;
 use crate::compile::Tier;
 use std::path::Path;
 use std::time::Instant;
+
+/// The panels' ids (their sizes are remembered under these).
+const INSPECTOR: &str = "inspector";
+const VIEWER: &str = "viewer";
+const LOG: &str = "log";
+
+/// The colour of a log line.
+fn log_color(ui: &egui::Ui, level: LogLevel) -> egui::Color32 {
+    match level {
+        LogLevel::Info => ui.visuals().weak_text_color(),
+        LogLevel::Warning => egui::Color32::from_rgb(230, 170, 60),
+        LogLevel::Error => egui::Color32::from_rgb(240, 90, 70),
+    }
+}
 
 /// How many frame times the editor keeps.
 const FRAME_TIMES: usize = 240;
@@ -30,8 +45,6 @@ pub(super) struct Panels {
     pub(super) param_filter: String,
     /// The breakdown's rows as last shown, so a muted pass keeps its place.
     breakdown_rows: Vec<super::breakdown::Row>,
-    /// The toolbar's "Open…" field.
-    open_path: String,
     /// The style preset shelf.
     pub(super) shelf: Shelf,
     /// Playback of the scene's glTF animation.
@@ -44,6 +57,14 @@ pub(super) struct Panels {
     pub(super) viewport_rect: Option<egui::Rect>,
     /// The last brush dab of the stroke in progress (picture pixels).
     pub(super) last_dab: Option<egui::Pos2>,
+    /// The viewer shows in a window of its own.
+    pub(super) viewer_popped: bool,
+    /// Which graphs of the project read each control channel.
+    pub(super) art_scope: super::art_scope::ArtScope,
+    /// The palette was opened with Shift+A: its pick follows the pointer.
+    pub(super) place_at_pointer: bool,
+    /// The new node following the pointer until a click puts it down.
+    pub(super) placing: Option<String>,
 }
 
 impl Panels {
@@ -55,13 +76,16 @@ impl Panels {
             find_search: String::new(),
             param_filter: String::new(),
             breakdown_rows: Vec::new(),
-            open_path: String::new(),
             shelf: Shelf::new(project_root),
             timeline: Timeline::default(),
             art: ArtPanel::default(),
             stable_text: false,
             viewport_rect: None,
             last_dab: None,
+            viewer_popped: false,
+            art_scope: Default::default(),
+            place_at_pointer: false,
+            placing: None,
         }
     }
 }
@@ -77,30 +101,30 @@ impl EditorApp {
         self.act(ctx, actions);
         let actions = self.top_bar(ui);
         self.act(ctx, actions);
-        self.status_bar(ui);
-        let actions = egui::Panel::left("inspector")
-            .default_size(290.0)
+        let mut layout = self.settings.now.layout;
+        self.status_bar(ui, &mut layout.log_open);
+        let actions = egui::Panel::left(INSPECTOR)
+            .default_size(layout.inspector_width)
             .resizable(true)
-            .show(ui, |ui| {
+            .show_collapsible(ui, &mut layout.inspector_open, |ui| {
                 egui::ScrollArea::vertical()
                     .show(ui, |ui| self.inspector_ui(ui))
                     .inner
             })
-            .inner;
+            .map(|r| r.inner)
+            .unwrap_or_default();
         self.act(ctx, actions);
-        let actions = egui::Panel::right("viewer")
-            .default_size(560.0)
+        let mut actions = egui::Panel::right(VIEWER)
+            .default_size(layout.viewer_width)
             .resizable(true)
-            .show(ui, |ui| {
-                let mut actions = self.viewport_ui(ui);
-                ui.separator();
-                actions.extend(self.art_ui(ui));
-                ui.separator();
-                actions.extend(self.breakdown_ui(ui));
-                actions
-            })
-            .inner;
+            .show_collapsible(ui, &mut layout.viewer_open, |ui| self.viewer_panel(ui))
+            .map(|r| r.inner)
+            .unwrap_or_default();
+        if self.panels.viewer_popped {
+            actions.extend(self.viewer_window(ctx));
+        }
         self.act(ctx, actions);
+        self.remember_layout(ctx, layout);
         let actions = egui::CentralPanel::default()
             .show(ui, |ui| self.canvas_ui(ui))
             .inner;
@@ -108,11 +132,15 @@ impl EditorApp {
         let mut actions = self.palette_window(ctx);
         actions.extend(self.find_window(ctx));
         self.act(ctx, actions);
+        let actions: Vec<Action> = self.dialogs.show(ctx).into_iter().collect();
+        self.act(ctx, actions);
         let actions = self.recovery_window(ctx);
         self.act(ctx, actions);
         self.prompt_window(ctx);
-        // A drag's last change arrives with the release; the gesture ends after it.
-        if ctx.input(|i| !i.pointer.any_down()) {
+        self.place_new_node(ctx);
+        // A drag's last change arrives with the release; the gesture ends after it (a node
+        // being placed keeps its gesture until the click).
+        if ctx.input(|i| !i.pointer.any_down()) && self.panels.placing.is_none() {
             self.doc.end_gesture();
         }
         let duration = self.scene_duration();
@@ -133,51 +161,71 @@ impl EditorApp {
         }
     }
 
+    /// A node being placed follows the pointer; a press puts it down, Escape takes it back.
+    fn place_new_node(&mut self, ctx: &egui::Context) {
+        if self.panels.placing.is_none() || self.panels.palette_open {
+            return;
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
+            self.act(ctx, vec![Action::CancelPlacing]);
+        } else if ctx.input(|i| i.pointer.any_pressed()) {
+            self.act(ctx, vec![Action::PlaceNode]);
+        } else {
+            self.follow_pointer(ctx);
+        }
+    }
+
+    /// The keyboard shortcuts. Each is matched against the modifiers held when its key went
+    /// down (the key event's own), not at the end of the frame: on a slow frame a chord
+    /// released before the frame ends still counts.
     fn shortcuts(&self, ctx: &egui::Context) -> Vec<Action> {
+        use egui::{Key, KeyboardShortcut as Chord, Modifiers};
         let typing = ctx.egui_wants_keyboard_input();
-        let find = ctx.input(|i| i.modifiers.command && i.key_pressed(egui::Key::F));
-        let quit = ctx.input(|i| i.modifiers.command && i.key_pressed(egui::Key::Q));
-        let (undo, redo, save, delete, add, events) = ctx.input(|i| {
-            let cmd = i.modifiers.command;
-            (
-                cmd && !i.modifiers.shift && i.key_pressed(egui::Key::Z),
-                cmd && (i.key_pressed(egui::Key::Y)
-                    || (i.modifiers.shift && i.key_pressed(egui::Key::Z))),
-                cmd && i.key_pressed(egui::Key::S),
-                i.key_pressed(egui::Key::Delete) || i.key_pressed(egui::Key::Backspace),
-                i.modifiers.shift && i.key_pressed(egui::Key::A),
-                i.events.clone(),
-            )
-        });
+        let pressed = |modifiers: Modifiers, key: Key| {
+            ctx.input_mut(|i| i.consume_shortcut(&Chord::new(modifiers, key)))
+        };
+        let cmd = Modifiers::COMMAND;
+        let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
         let mut actions = Vec::new();
-        if save {
+        // Most specific first: Ctrl+Shift+S before Ctrl+S.
+        if pressed(cmd_shift, Key::S) {
+            actions.push(Action::FileDialog(super::dialog::Purpose::SaveAs));
+        } else if pressed(cmd, Key::S) {
             actions.push(Action::Save);
         }
-        if find {
+        if pressed(cmd, Key::O) {
+            actions.push(Action::FileDialog(super::dialog::Purpose::Open));
+        }
+        if pressed(cmd, Key::F) {
             actions.push(Action::OpenFind);
         }
-        if quit {
+        if pressed(cmd, Key::Q) {
             actions.push(Action::Quit);
         }
         if typing {
             return actions;
         }
-        if undo {
+        if pressed(cmd_shift, Key::Z) || pressed(cmd, Key::Y) {
+            actions.push(Action::Redo);
+        } else if pressed(cmd, Key::Z) {
             actions.push(Action::Undo);
         }
-        if redo {
-            actions.push(Action::Redo);
-        }
         let selected = self.canvas.selected(ctx);
-        if delete && !selected.is_empty() {
+        if (pressed(Modifiers::NONE, Key::Delete) || pressed(Modifiers::NONE, Key::Backspace))
+            && !selected.is_empty()
+        {
             actions.push(Action::Canvas(CanvasAction::Remove(selected.clone())));
         }
-        if add {
-            actions.push(Action::OpenPalette);
+        if pressed(Modifiers::SHIFT, Key::A) {
+            actions.push(Action::OpenPaletteAtPointer);
         }
-        if ctx.input(|i| i.key_pressed(egui::Key::Home)) {
+        if pressed(Modifiers::NONE, Key::Home) {
             actions.push(Action::Fit);
         }
+        if pressed(Modifiers::NONE, Key::F) {
+            actions.push(Action::FrameSelected(selected.clone()));
+        }
+        let events = ctx.input(|i| i.events.clone());
         for e in events {
             match e {
                 egui::Event::Copy | egui::Event::Cut => actions.push(Action::Copy {
@@ -197,6 +245,8 @@ impl EditorApp {
         egui::Panel::top("toolbar").show(ui, |ui| {
             ui.horizontal_wrapped(|ui| {
                 self.file_buttons(ui, &mut actions);
+                ui.separator();
+                self.panel_toggles(ui);
                 ui.separator();
                 self.graph_buttons(ui, ctx, &mut actions);
                 ui.separator();
@@ -254,52 +304,6 @@ impl EditorApp {
         }
     }
 
-    /// The graph's name (• when unsaved), Save, Open…, Undo and Redo.
-    fn file_buttons(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
-        let name = self
-            .doc
-            .path()
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default();
-        let dirty = if self.doc.is_dirty() { " •" } else { "" };
-        ui.strong(format!("{name}{dirty}"));
-        ui.separator();
-        if ui.button("Save").on_hover_text("Ctrl+S, atomic").clicked() {
-            actions.push(Action::Save);
-        }
-        ui.menu_button("Open…", |ui| {
-            ui.label("graph file (relative to the project)");
-            ui.text_edit_singleline(&mut self.panels.open_path);
-            if ui.button("Open").clicked() {
-                let p = self.session.project.root.join(&self.panels.open_path);
-                actions.push(Action::Open(p));
-                ui.close();
-            }
-        });
-        if ui
-            .add_enabled(self.doc.can_undo(), egui::Button::new("Undo"))
-            .on_hover_text("Ctrl+Z")
-            .clicked()
-        {
-            actions.push(Action::Undo);
-        }
-        if ui
-            .add_enabled(self.doc.can_redo(), egui::Button::new("Redo"))
-            .on_hover_text("Ctrl+Shift+Z or Ctrl+Y")
-            .clicked()
-        {
-            actions.push(Action::Redo);
-        }
-        if ui
-            .button("Quit")
-            .on_hover_text("Ctrl+Q; asks about unsaved edits")
-            .clicked()
-        {
-            actions.push(Action::Quit);
-        }
-    }
-
     /// Add node…, Fit, Arrange, Frame, Copy and Paste.
     fn graph_buttons(&self, ui: &mut egui::Ui, ctx: &egui::Context, actions: &mut Vec<Action>) {
         if ui
@@ -344,40 +348,68 @@ impl EditorApp {
         }
     }
 
-    fn status_bar(&self, ui: &mut egui::Ui) {
-        egui::Panel::bottom("log")
+    /// The status line (a refusal, or the texel under the cursor) and, above it, the log.
+    fn status_bar(&self, ui: &mut egui::Ui, log_open: &mut bool) {
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.toggle_value(log_open, "log")
+                    .on_hover_text("show or hide the log");
+                if let Some(why) = &self.refusal {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(240, 160, 60),
+                        format!("refused: {why}"),
+                    );
+                } else if let Some((x, y, v)) = self.preview.probe {
+                    ui.monospace(format!(
+                        "({x}, {y}) = {:.4} {:.4} {:.4} {:.4}",
+                        v[0], v[1], v[2], v[3]
+                    ));
+                } else if let Some((level, last)) = self.log.last().filter(|_| !*log_open) {
+                    ui.colored_label(log_color(ui, *level), last);
+                }
+            });
+        });
+        let height = self.settings.now.layout.log_height;
+        egui::Panel::bottom(LOG)
             .resizable(true)
-            .default_size(110.0)
-            .show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    if let Some(why) = &self.refusal {
-                        ui.colored_label(
-                            egui::Color32::from_rgb(240, 160, 60),
-                            format!("refused: {why}"),
-                        );
-                    } else if let Some((x, y, v)) = self.preview.probe {
-                        ui.monospace(format!(
-                            "({x}, {y}) = {:.4} {:.4} {:.4} {:.4}",
-                            v[0], v[1], v[2], v[3]
-                        ));
-                    } else {
-                        ui.label("");
-                    }
-                });
-                ui.separator();
+            .default_size(height)
+            .show_collapsible(ui, log_open, |ui| {
                 egui::ScrollArea::vertical()
                     .stick_to_bottom(true)
+                    .auto_shrink([false, false])
                     .show(ui, |ui| {
                         for (level, message) in &self.log {
-                            let color = match level {
-                                LogLevel::Info => ui.visuals().weak_text_color(),
-                                LogLevel::Warning => egui::Color32::from_rgb(230, 170, 60),
-                                LogLevel::Error => egui::Color32::from_rgb(240, 90, 70),
-                            };
-                            ui.colored_label(color, message);
+                            ui.colored_label(log_color(ui, *level), message);
                         }
                     });
             });
+    }
+
+    /// Keeps the panels' sizes and visibility for the next session.
+    fn remember_layout(&mut self, ctx: &egui::Context, mut layout: PanelLayout) {
+        let size = |id: &str| {
+            egui::containers::panel::PanelState::load(ctx, egui::Id::new(id)).map(|s| s.size())
+        };
+        if layout.inspector_open
+            && let Some(s) = size(INSPECTOR)
+        {
+            layout.inspector_width = s.x;
+        }
+        if layout.viewer_open
+            && !self.panels.viewer_popped
+            && let Some(s) = size(VIEWER)
+        {
+            layout.viewer_width = s.x;
+        }
+        if layout.log_open
+            && let Some(s) = size(LOG)
+        {
+            layout.log_height = s.y;
+        }
+        self.settings.now.layout = layout;
+        if let Err(e) = self.settings.flush(false) {
+            self.log(LogLevel::Warning, e);
+        }
     }
 
     /// Style presets, the focused node's parameters, the style parameters and the frames.
@@ -485,7 +517,7 @@ impl EditorApp {
     }
 
     /// Art direction of the scene (thesis 6.1: material, mapped and proxy control).
-    fn art_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+    pub(super) fn art_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
         let scene = self.scene_path();
         let disabled = match (&scene, self.doc.art_path()) {
             (None, _) => Some("the graph renders no scene".to_string()),
@@ -494,11 +526,22 @@ impl EditorApp {
             }
             _ => None,
         };
+        self.panels.art_scope.refresh(&self.session.project.root);
+        let scope = &self.panels.art_scope;
+        let channels = 0..crate::scene::material::CHANNELS.len();
         let view = super::art::ArtView {
             scene: scene.as_deref().and_then(|p| self.renderer.scene(p)),
             art: &self.doc.art,
             project_root: &self.session.project.root,
             disabled,
+            sidecar: self.doc.art_path(),
+            channel_labels: channels
+                .clone()
+                .map(|c| super::art_scope::channel_label(c, &scope.graphs_reading(c)))
+                .collect(),
+            channel_use: channels
+                .map(|c| super::art_scope::open_graph_use(self.doc.graph(), c))
+                .collect(),
         };
         let panel = &mut self.panels.art;
         let max_height = (ui.available_height() * 0.6).max(120.0);
@@ -518,7 +561,7 @@ impl EditorApp {
             .collect()
     }
 
-    fn breakdown_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+    pub(super) fn breakdown_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
         ui.heading("Operation breakdown");
         let Some(plan) = &self.preview.plan else {
             ui.label("not rendered yet");

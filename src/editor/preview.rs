@@ -53,6 +53,17 @@ pub(super) struct Preview {
     pub(super) orbit: Option<Orbit>,
     /// The texel under the cursor: (x, y, value).
     pub(super) probe: Option<(u32, u32, [f32; 4])>,
+    /// A/B compare of the viewer.
+    pub(super) compare: Option<super::compare::Compare>,
+    /// The viewer's 2D zoom and pan.
+    pub(super) picture: super::viewport::PictureView,
+    /// The zoomed part of the picture (and of B) at screen resolution, and what it shows:
+    /// (pictures drawn, screen pixels, window).
+    pub(super) zoomed: Option<Display>,
+    pub(super) zoomed_b: Option<Display>,
+    zoom_key: Option<(u64, (u32, u32), [u32; 4])>,
+    /// Counts the redraws of the viewer's pictures (and changes of B), for `zoom_key`.
+    pub(super) display_generation: u64,
 }
 
 impl Preview {
@@ -84,7 +95,40 @@ impl Preview {
             kind_errors: BTreeMap::new(),
             orbit: None,
             probe: None,
+            compare: None,
+            picture: Default::default(),
+            zoomed: None,
+            zoomed_b: None,
+            zoom_key: None,
+            display_generation: 0,
         }
+    }
+
+    /// Draws `source` into `display` at the viewport's size (a pinned snapshot).
+    pub(super) fn draw_display(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::TextureView,
+        format: TargetFormat,
+        display: &mut Option<Display>,
+        view: &ViewSettings,
+    ) {
+        let mut renderer = self.egui_renderer.write();
+        self.viewer_gpu.draw(
+            device,
+            &mut renderer,
+            encoder,
+            source,
+            format,
+            display,
+            self.size,
+            view,
+        );
+    }
+
+    pub(super) fn free_display(&self, display: &Display) {
+        self.egui_renderer.write().free_texture(&display.id);
     }
 
     /// The size of a node thumbnail, the viewport's aspect at [`THUMBNAIL_WIDTH`].
@@ -260,7 +304,22 @@ impl EditorApp {
             );
             return;
         };
-        let plan = match self.compile(vec![main.clone()]) {
+        // B of an A/B compare renders with A; if it cannot, A still does.
+        let compared = self
+            .preview
+            .compare
+            .as_ref()
+            .and_then(|c| c.live_target())
+            .filter(|b| *b != main);
+        let mut wanted = vec![main.clone()];
+        wanted.extend(compared.clone());
+        let plan = match self.compile(wanted).or_else(|e| {
+            if compared.is_some() {
+                self.compile(vec![main.clone()])
+            } else {
+                Err(e)
+            }
+        }) {
             Ok(p) => p,
             Err(errors) => {
                 self.badge_errors(&errors);
@@ -273,7 +332,8 @@ impl EditorApp {
             }
         };
         let mut plan = if self.preview.thumbnails {
-            self.thumbnail_plan(&main).unwrap_or(plan)
+            self.thumbnail_plan(&main, compared.as_ref())
+                .unwrap_or(plan)
         } else {
             plan
         };
@@ -318,8 +378,9 @@ impl EditorApp {
 
     /// A plan of `main` and every node's first output, dropping nodes that cannot run (their
     /// badges say why) so one broken branch does not blank the others.
-    fn thumbnail_plan(&mut self, main: &SocketRef) -> Option<Plan> {
+    fn thumbnail_plan(&mut self, main: &SocketRef, compared: Option<&SocketRef>) -> Option<Plan> {
         let mut outputs = vec![main.clone()];
+        outputs.extend(compared.cloned());
         for (id, n) in &self.doc.graph().nodes {
             if self.preview.hidden_thumbnails.contains(id) {
                 continue;
@@ -332,7 +393,7 @@ impl EditorApp {
                 .and_then(|k| k.desc.outputs.first().map(|s| s.name.clone()));
             if let Some(socket) = first {
                 let r = SocketRef::new(id.clone(), socket);
-                if r != *main {
+                if r != *main && Some(&r) != compared {
                     outputs.push(r);
                 }
             }
@@ -359,6 +420,28 @@ impl EditorApp {
     }
 
     fn draw_displays(&mut self, plan: &Plan, main: &SocketRef) {
+        // Thumbnails show tensors and flow as colour wheels, data raw.
+        let thumb_settings: BTreeMap<SocketRef, ViewSettings> = plan
+            .outputs
+            .iter()
+            .filter_map(|o| SocketRef::parse(&o.socket).ok())
+            .filter_map(|r| {
+                let t = self.socket_type(&r)?;
+                Some((r.clone(), ViewSettings::for_socket(t, &r.socket)))
+            })
+            .collect();
+        let compared = self.preview.compare.as_ref().and_then(|c| c.live_target());
+        let compared_view = compared.as_ref().map(|r| {
+            self.preview
+                .views
+                .get(&r.to_string())
+                .copied()
+                .or_else(|| {
+                    self.socket_type(r)
+                        .map(|t| ViewSettings::for_socket(t, &r.socket))
+                })
+                .unwrap_or_default()
+        });
         let device = self.renderer.ctx.device.clone();
         let mut encoder = device.create_command_encoder(&Default::default());
         let preview = &mut self.preview;
@@ -384,7 +467,23 @@ impl EditorApp {
                     &preview.view,
                 );
             }
+            if asked.is_some()
+                && asked == compared
+                && let (Some(compare), Some(view)) = (preview.compare.as_mut(), &compared_view)
+            {
+                preview.viewer_gpu.draw(
+                    &device,
+                    &mut egui_renderer,
+                    &mut encoder,
+                    &texture.view,
+                    res.format,
+                    &mut compare.display,
+                    (w, h),
+                    view,
+                );
+            }
             if let Some(a) = asked {
+                let settings = thumb_settings.get(&a).copied().unwrap_or_default();
                 let mut display = preview.thumbs.remove(&a.node);
                 preview.viewer_gpu.draw(
                     &device,
@@ -394,7 +493,7 @@ impl EditorApp {
                     res.format,
                     &mut display,
                     thumb,
-                    &ViewSettings::default(),
+                    &settings,
                 );
                 if let Some(d) = display {
                     preview.thumbs.insert(a.node.clone(), d);
@@ -416,6 +515,7 @@ impl EditorApp {
         }
         drop(egui_renderer);
         self.renderer.ctx.queue.submit([encoder.finish()]);
+        self.preview.display_generation += 1;
     }
 
     /// Views `target` (`None`: the graph's output) with the settings it was last viewed with;
@@ -434,19 +534,25 @@ impl EditorApp {
         match self.preview.views.get(&new.to_string()) {
             Some(v) => self.preview.view = *v,
             None => {
-                self.preview.view = ViewSettings::default();
-                let socket_type = self
-                    .doc
-                    .graph()
-                    .nodes
-                    .get(&new.node)
-                    .and_then(|n| self.session.project.registry.get(&n.kind))
-                    .and_then(|k| k.desc.outputs.iter().find(|o| o.name == new.socket))
-                    .map(|o| o.ty);
+                let socket_type = self.socket_type(&new);
+                self.preview.view = socket_type
+                    .map(|t| ViewSettings::for_socket(t, &new.socket))
+                    .unwrap_or_default();
                 self.preview.auto_range =
                     socket_type.is_some_and(|t| !matches!(t, crate::registry::SocketType::Color));
             }
         }
+    }
+
+    /// The type of a socket of the open graph (None: no such node, kind or output).
+    pub(super) fn socket_type(&self, socket: &SocketRef) -> Option<crate::registry::SocketType> {
+        let node = self.doc.graph().nodes.get(&socket.node)?;
+        let kind = self.session.project.registry.get(&node.kind)?;
+        kind.desc
+            .outputs
+            .iter()
+            .find(|o| o.name == socket.socket)
+            .map(|o| o.ty)
     }
 
     /// Sets the exposure so that the 99th percentile of the viewed target's magnitudes shows
@@ -495,8 +601,13 @@ impl EditorApp {
 
     /// The viewed target's texture and format in the last plan.
     fn viewed_texture(&self) -> Option<(wgpu::Texture, TargetFormat)> {
+        self.target_texture(&self.shown()?)
+    }
+
+    /// A target's texture and format in the last plan (when the plan rendered it).
+    pub(super) fn target_texture(&self, main: &SocketRef) -> Option<(wgpu::Texture, TargetFormat)> {
+        let main = main.clone();
         let plan = self.preview.plan.as_ref()?;
-        let main = self.shown()?;
         let out = plan
             .outputs
             .iter()
@@ -553,6 +664,86 @@ impl EditorApp {
     }
 
     /// The viewport picture as RGBA8 (tests, screenshots).
+    /// The viewer's picture (and B's) zoomed to `window` (texture coordinates) at `pixels`
+    /// screen pixels, drawn from the targets themselves by the viewer pass with
+    /// nearest-neighbour texels and shown 1:1 by egui (whose own sampling would blend them).
+    pub(super) fn zoomed_pictures(
+        &mut self,
+        pixels: (u32, u32),
+        window: egui::Rect,
+    ) -> (Option<egui::TextureId>, Option<egui::TextureId>) {
+        let bits = [window.min.x, window.min.y, window.max.x, window.max.y].map(f32::to_bits);
+        let key = (self.preview.display_generation, pixels, bits);
+        if self.preview.zoom_key != Some(key) {
+            self.preview.zoom_key = Some(key);
+            let a = self
+                .viewed_texture()
+                .map(|(t, f)| (t, f, self.preview.view));
+            let b = self
+                .preview
+                .compare
+                .as_ref()
+                .and_then(|c| match &c.against {
+                    super::compare::Against::Target(r) => {
+                        let (t, f) = self.target_texture(r)?;
+                        let view = self.preview.views.get(&r.to_string()).copied().or_else(|| {
+                            self.socket_type(r)
+                                .map(|ty| ViewSettings::for_socket(ty, &r.socket))
+                        });
+                        Some((t, f, view.unwrap_or_default()))
+                    }
+                    super::compare::Against::Snapshot { .. } => c.snapshot.clone(),
+                });
+            let device = self.renderer.ctx.device.clone();
+            let mut encoder = device.create_command_encoder(&Default::default());
+            let preview = &mut self.preview;
+            let mut renderer = preview.egui_renderer.write();
+            for (source, target) in [(a, &mut preview.zoomed), (b, &mut preview.zoomed_b)] {
+                let Some((texture, format, view)) = source else {
+                    continue;
+                };
+                preview.viewer_gpu.draw_window(
+                    &device,
+                    &mut renderer,
+                    &mut encoder,
+                    &texture.create_view(&Default::default()),
+                    format,
+                    target,
+                    pixels,
+                    &view,
+                    window,
+                );
+            }
+            drop(renderer);
+            self.renderer.ctx.queue.submit([encoder.finish()]);
+        }
+        let b = self
+            .preview
+            .compare
+            .as_ref()
+            .and_then(|c| c.display.as_ref())
+            .and(self.preview.zoomed_b.as_ref());
+        (self.preview.zoomed.as_ref().map(|d| d.id), b.map(|d| d.id))
+    }
+
+    /// A node's thumbnail as shown (RGBA8, sRGB), if it has one.
+    pub fn thumbnail_image(&self, node: &str) -> Option<image::RgbaImage> {
+        let d = self.preview.thumbs.get(node)?;
+        viewer::read_display(&self.renderer.ctx, d).ok()
+    }
+
+    /// The zoomed viewer picture as last drawn (RGBA8, sRGB), if the viewer is zoomed in.
+    pub fn zoomed_image(&self) -> Option<image::RgbaImage> {
+        let d = self.preview.zoomed.as_ref()?;
+        viewer::read_display(&self.renderer.ctx, d).ok()
+    }
+
+    /// B of the A/B compare as shown (RGBA8, sRGB), if there is one.
+    pub fn compare_image(&self) -> Option<image::RgbaImage> {
+        let d = self.preview.compare.as_ref()?.display.as_ref()?;
+        viewer::read_display(&self.renderer.ctx, d).ok()
+    }
+
     pub fn viewport_image(&self) -> Option<image::RgbaImage> {
         let d = self.preview.main_display.as_ref()?;
         viewer::read_display(&self.renderer.ctx, d).ok()

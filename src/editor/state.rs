@@ -35,6 +35,8 @@ pub struct EditorOptions {
     pub recovery_dir: Option<PathBuf>,
     /// Seconds between autosaves of a graph with unsaved edits.
     pub autosave_every: Duration,
+    /// Where the panel layout and recent files are remembered (None: nothing is).
+    pub settings: Option<PathBuf>,
 }
 
 impl EditorOptions {
@@ -42,6 +44,7 @@ impl EditorOptions {
         let project_root = project_root.into();
         EditorOptions {
             recovery_dir: Some(project_root.join(".atelier").join("recovery")),
+            settings: Some(project_root.join(".atelier").join("editor.ron")),
             project_root,
             graph: graph.into(),
             scene: None,
@@ -80,6 +83,10 @@ pub struct EditorApp {
     pub(super) log: Vec<(LogLevel, String)>,
     /// Frame times of the UI (seconds), newest last, for the status bar and benchmarks.
     pub(super) frame_times: Vec<f32>,
+    /// Panel layout and recent files, remembered between sessions.
+    pub(super) settings: super::settings::Settings,
+    /// The Open and Save As dialog.
+    pub(super) dialogs: super::dialog::Dialogs,
 }
 
 impl EditorApp {
@@ -106,7 +113,11 @@ impl EditorApp {
             options.size,
             options.tier,
         );
+        let (mut settings, settings_warning) = super::settings::Settings::load(options.settings);
+        settings.now.remember(&options.graph);
         let mut app = EditorApp {
+            settings,
+            dialogs: super::dialog::Dialogs::new(),
             panels: Panels::new(&session.project.root),
             session,
             doc: Document::new(loaded),
@@ -131,6 +142,9 @@ impl EditorApp {
             .collect();
         for e in errors {
             app.log(LogLevel::Error, e);
+        }
+        if let Some(w) = settings_warning {
+            app.log(LogLevel::Warning, w);
         }
         app.offer_recovery();
         app.log(
@@ -272,6 +286,35 @@ impl EditorApp {
     /// The recovery file found at start, while the user has not answered.
     pub fn recovery_offer(&self) -> Option<&RecoveryOffer> {
         self.files.recovery_offer.as_ref()
+    }
+
+    /// The remembered panel layout and recent files.
+    pub fn settings(&self) -> &super::settings::EditorSettings {
+        &self.settings.now
+    }
+
+    /// The viewer's 2D zoom and pan.
+    pub fn picture_view(&self) -> super::viewport::PictureView {
+        self.preview.picture
+    }
+
+    pub fn set_picture_view(&mut self, view: super::viewport::PictureView) {
+        self.preview.picture = view;
+    }
+
+    /// Whether the viewer shows in a window of its own.
+    pub fn viewer_popped(&self) -> bool {
+        self.panels.viewer_popped
+    }
+
+    /// The node following the pointer after Shift+A, until a click puts it down.
+    pub fn placing(&self) -> Option<&str> {
+        self.panels.placing.as_deref()
+    }
+
+    /// Whether the file dialog is showing, and for what.
+    pub fn file_dialog(&self) -> Option<super::dialog::Purpose> {
+        self.dialogs.showing()
     }
 
     /// Frame times of the UI (seconds), newest last.

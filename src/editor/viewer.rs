@@ -30,6 +30,42 @@ impl Channel {
     }
 }
 
+/// How the values of a target become colours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ViewMode {
+    /// The channels as they are (with exposure, transfer and inversion).
+    #[default]
+    Values,
+    /// A flow field (xy: a direction of arbitrary sign, z: anisotropy) as an orientation
+    /// colour wheel: hue is the direction (opposite directions share a hue), saturation the
+    /// anisotropy.
+    Flow,
+    /// A structure tensor (E, F, G) as an orientation colour wheel: hue is the major
+    /// eigenvector's direction, saturation the anisotropy, brightness the major eigenvalue
+    /// (on a log scale of 14 stops below the exposure's white).
+    Tensor,
+}
+
+impl ViewMode {
+    pub const ALL: [ViewMode; 3] = [ViewMode::Values, ViewMode::Flow, ViewMode::Tensor];
+    pub fn label(self) -> &'static str {
+        match self {
+            ViewMode::Values => "values",
+            ViewMode::Flow => "flow wheel",
+            ViewMode::Tensor => "tensor wheel",
+        }
+    }
+
+    /// What suits a socket: tensors and flow fields as colour wheels, the rest as values.
+    pub fn for_socket(ty: crate::registry::SocketType, name: &str) -> ViewMode {
+        match ty {
+            crate::registry::SocketType::Tensor => ViewMode::Tensor,
+            crate::registry::SocketType::Vector if name.contains("flow") => ViewMode::Flow,
+            _ => ViewMode::Values,
+        }
+    }
+}
+
 /// How a target is turned into a picture (thesis 6.3.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ViewSettings {
@@ -40,6 +76,7 @@ pub struct ViewSettings {
     pub invert: bool,
     /// Exposure in stops (depth in scene units needs a negative one).
     pub exposure: f32,
+    pub mode: ViewMode,
 }
 
 impl Default for ViewSettings {
@@ -49,6 +86,20 @@ impl Default for ViewSettings {
             srgb: true,
             invert: false,
             exposure: 0.0,
+            mode: ViewMode::Values,
+        }
+    }
+}
+
+impl ViewSettings {
+    /// The settings a socket's thumbnail and first view start with: colour as a picture,
+    /// tensors and flow as colour wheels, other data raw.
+    pub fn for_socket(ty: crate::registry::SocketType, name: &str) -> ViewSettings {
+        let mode = ViewMode::for_socket(ty, name);
+        ViewSettings {
+            srgb: matches!(ty, crate::registry::SocketType::Color),
+            mode,
+            ..ViewSettings::default()
         }
     }
 }
@@ -62,7 +113,9 @@ struct ViewUniform {
     channels: u32,
     display: [f32; 2],
     gain: f32,
-    _pad: f32,
+    mode: u32,
+    /// The part of the source shown (texture coordinates: min x, min y, width, height).
+    window: [f32; 4],
 }
 
 /// A picture egui can show: a display texture and its egui id.
@@ -74,6 +127,9 @@ pub struct Display {
 }
 
 pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// The format egui reads display textures in: the same bytes, not decoded.
+const EGUI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 pub struct ViewerGpu {
     pipeline: wgpu::RenderPipeline,
@@ -158,6 +214,36 @@ impl ViewerGpu {
         size: (u32, u32),
         settings: &ViewSettings,
     ) {
+        let whole = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0));
+        self.draw_window(
+            device,
+            egui_renderer,
+            encoder,
+            source,
+            format,
+            display,
+            size,
+            settings,
+            whole,
+        );
+    }
+
+    /// Like [`ViewerGpu::draw`], of the part `window` (texture coordinates) of `source`: the
+    /// viewer's 2D zoom, drawn at screen resolution with nearest-neighbour texels (egui's own
+    /// sampling would blend them).
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw_window(
+        &self,
+        device: &wgpu::Device,
+        egui_renderer: &mut egui_wgpu::Renderer,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::TextureView,
+        format: TargetFormat,
+        display: &mut Option<Display>,
+        size: (u32, u32),
+        settings: &ViewSettings,
+        window: egui::Rect,
+    ) {
         let size = (size.0.max(1), size.1.max(1));
         if display.as_ref().map(|d| d.size) != Some(size) {
             let texture = device.create_texture(&wgpu::TextureDescriptor {
@@ -174,22 +260,30 @@ impl ViewerGpu {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
+                view_formats: &[EGUI_FORMAT],
             });
             let view = texture.create_view(&Default::default());
+            // egui reads native textures as sRGB-encoded bytes (Rgba8Unorm): through an sRGB
+            // view its sampler would decode them once more and the picture would show darker.
+            let egui_view = texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(EGUI_FORMAT),
+                ..Default::default()
+            });
             let id = match display.take() {
                 Some(old) => {
                     egui_renderer.update_egui_texture_from_wgpu_texture(
                         device,
-                        &view,
+                        &egui_view,
                         wgpu::FilterMode::Nearest,
                         old.id,
                     );
                     old.id
                 }
-                None => {
-                    egui_renderer.register_native_texture(device, &view, wgpu::FilterMode::Nearest)
-                }
+                None => egui_renderer.register_native_texture(
+                    device,
+                    &egui_view,
+                    wgpu::FilterMode::Nearest,
+                ),
             };
             *display = Some(Display {
                 texture,
@@ -208,7 +302,8 @@ impl ViewerGpu {
             channels: format.channels(),
             display: [size.0 as f32, size.1 as f32],
             gain: 2f32.powf(settings.exposure.clamp(-20.0, 20.0)),
-            _pad: 0.0,
+            mode: settings.mode as u32,
+            window: [window.min.x, window.min.y, window.width(), window.height()],
         };
         let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("editor viewer"),

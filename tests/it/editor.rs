@@ -15,14 +15,15 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn options(graph: &str, recovery: &Path) -> EditorOptions {
+pub(crate) fn options(graph: &str, recovery: &Path) -> EditorOptions {
     let mut o = EditorOptions::new(root(), root().join(graph));
     o.size = (128, 72);
     o.recovery_dir = Some(recovery.to_path_buf());
+    o.settings = Some(recovery.join("editor.ron"));
     o
 }
 
-fn editor(options: EditorOptions) -> Harness<'static, EditorApp> {
+pub(crate) fn editor(options: EditorOptions) -> Harness<'static, EditorApp> {
     let mut h = Harness::builder()
         .with_size([1400.0, 860.0])
         // New nodes settle their size over a few frames (egui-snarl stores it and repaints).
@@ -212,6 +213,9 @@ fn changing_a_parameter_changes_the_viewport_and_undo_redo_restore_the_exact_gra
     let old = h.state().doc().graph().exposed["edge_darkening"]
         .default
         .clone();
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "edge darkening")
+        .scroll_to_me();
+    h.run_steps(10);
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "edge darkening");
     let rect = slider.rect();
     h.drag_at(rect.left_center() + egui::vec2(4.0, 0.0));
@@ -325,6 +329,9 @@ fn mute_removes_the_pass_from_the_plan() {
     h.run();
     assert!(!has(&h), "muted node still runs");
     assert!(h.state().doc().graph().nodes["darken"].muted);
+    // Art direction folded, so the breakdown's rows are in view.
+    h.get_by_label("Art direction").click();
+    h.run_steps(3);
     h.get_by_label("darken (muted)");
     // The breakdown's check box turns it back on.
     h.state_mut()
@@ -487,7 +494,12 @@ pub(crate) fn focused_text_input<'h>(h: &'h Harness<'static, EditorApp>) -> egui
 }
 
 /// The centre of a socket's pin on screen.
-fn pin(h: &Harness<'static, EditorApp>, node: &str, socket: &str, output: bool) -> egui::Pos2 {
+pub(crate) fn pin(
+    h: &Harness<'static, EditorApp>,
+    node: &str,
+    socket: &str,
+    output: bool,
+) -> egui::Pos2 {
     h.state()
         .canvas()
         .pin_rect(&SocketRef::new(node, socket), output)
@@ -504,7 +516,7 @@ fn drag_wire(h: &mut Harness<'static, EditorApp>, from: egui::Pos2, to: egui::Po
 /// node, wire or brush repaints every frame. The button is released where the pointer is, the
 /// pointer staying over the window (kittest's `drop_at` also takes the pointer away, which
 /// closes a menu opened at the drop); a menu opened there keeps the window repainting.
-fn drag_through(
+pub(crate) fn drag_through(
     h: &mut Harness<'static, EditorApp>,
     from: egui::Pos2,
     to: egui::Pos2,
@@ -788,11 +800,7 @@ fn ctrl_s_saves_atomically_and_the_viewport_reads_out_the_pixel_under_the_cursor
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // Pixel readout: hover the viewport picture.
-    let image = h
-        .get_all_by_role(egui::accesskit::Role::Image)
-        .map(|n| n.rect())
-        .max_by(|a, b| a.area().total_cmp(&b.area()))
-        .expect("the viewport image");
+    let image = h.get_by_label("viewport picture").rect();
     h.hover_at(image.center());
     h.run();
     let (x, y, value) = h.state().probe().expect("a pixel value under the cursor");
@@ -908,7 +916,7 @@ fn sphere_study_editor(project: &Path, recovery: &Path) -> Harness<'static, Edit
 }
 
 /// A primary-button drag in `steps` equal moves.
-fn drag_with_pointer(
+pub(crate) fn drag_with_pointer(
     h: &mut Harness<'static, EditorApp>,
     from: egui::Pos2,
     to: egui::Pos2,
@@ -919,7 +927,7 @@ fn drag_with_pointer(
 }
 
 /// A primary click at a point (press and release without moving).
-fn click_at(h: &mut Harness<'static, EditorApp>, pos: egui::Pos2) {
+pub(crate) fn click_at(h: &mut Harness<'static, EditorApp>, pos: egui::Pos2) {
     click_with(h, pos, egui::PointerButton::Primary);
 }
 
@@ -977,7 +985,8 @@ fn a_paint_stroke_on_the_sphere_changes_its_control_map_undo_restores_it_and_sav
         .expect("the channel menu")
         .click();
     h.run();
-    h.get_by_label("pigment.density").click();
+    h.get_by_label_contains("pigment.density — pigment_ctrl.b")
+        .click();
     h.run_steps(2);
     assert_eq!(
         h.state().art_panel().brush.channel,

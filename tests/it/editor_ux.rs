@@ -8,7 +8,7 @@ use atelier::editor::EditorApp;
 use atelier::editor::canvas::CanvasAction;
 use atelier::editor::palette;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 
 fn names(search: &str) -> Vec<String> {
     let project = common::project();
@@ -193,6 +193,8 @@ fn a_muted_pass_keeps_its_row_and_a_click_on_a_pass_selects_its_node() {
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         found.into_iter().map(|(_, l)| l).collect()
     };
+    // Art direction folded, so the breakdown's rows are in view.
+    h.get_by_label("Art direction").click();
     h.run_steps(3);
     assert_eq!(rows(&h), ["bleed", "darken", "gaps"]);
     h.state_mut()
@@ -327,8 +329,14 @@ fn opening_another_graph_over_unsaved_edits_asks_first() {
     h.get_by_label("Discard").click();
     h.run();
     assert!(h.state().doc().path().ends_with("oil.ron"));
+    // (The editor's layout and recent files are kept there too.)
     let left: Vec<_> = std::fs::read_dir(recovery.path())
-        .map(|d| d.flatten().map(|e| e.path()).collect())
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.path())
+                .filter(|p| !p.ends_with("editor.ron"))
+                .collect()
+        })
         .unwrap_or_default();
     assert!(left.is_empty(), "recovery files after Discard: {left:?}");
     // Save: the edit reaches the file, then the other graph opens.
@@ -413,4 +421,345 @@ fn a_click_on_the_minimap_moves_the_view_there() {
         (after - before).length() > 200.0,
         "the view moved from {before:?} to {after:?}"
     );
+}
+
+#[test]
+fn arrange_fits_the_graph_in_the_canvas_with_titles_readable_on_screen() {
+    let (mut h, _d) = open("graphs/oil.ron");
+    h.run_steps(3);
+    // The breakdown's rows and the inspector's parameters are named like the nodes: the side
+    // panels go, and the canvas has the window.
+    h.get_by_label("◨ viewer").click();
+    h.get_by_label("◧ inspector").click();
+    h.run_steps(12);
+    h.get_by_label("Arrange").click();
+    h.run_steps(8);
+    let canvas = h.state().canvas();
+    let screen = canvas.screen_rect().expect("the canvas is drawn");
+    let zoom = canvas.zoom();
+    for (id, node) in &h.state().doc().graph().nodes {
+        let corner = canvas.to_screen(egui::pos2(node.pos.0, node.pos.1));
+        assert!(
+            screen.contains(corner),
+            "`{id}` at {corner:?} is outside the canvas {screen:?} (zoom {zoom})"
+        );
+    }
+    // Every node's title is drawn at least 10 points high on screen, at any zoom.
+    let mut titles = 0;
+    for id in h.state().doc().graph().nodes.keys() {
+        // Titles only (far) or "id (kind)" (near).
+        // A label's text is its accesskit value.
+        let Some(label) = h.query_all_by_role(egui::accesskit::Role::Label).find(|n| {
+            let text = n.accesskit_node().value().unwrap_or_default();
+            text == *id || text.starts_with(&format!("{id} ("))
+        }) else {
+            continue;
+        };
+        let r = label.rect();
+        let height = (canvas.to_screen(r.max) - canvas.to_screen(r.min)).y;
+        assert!(
+            height >= 9.5,
+            "`{id}`'s title is {height} points high at zoom {zoom}"
+        );
+        titles += 1;
+    }
+    assert!(titles >= 10, "{titles} titles found");
+}
+
+#[test]
+fn f_frames_the_selected_node() {
+    let (mut h, _d) = open("graphs/oil.ron");
+    h.run_steps(3);
+    h.state_mut()
+        .canvas_mut()
+        .look_at(egui::pos2(-3000.0, -3000.0), 0.3);
+    h.run_steps(2);
+    h.state_mut()
+        .canvas_action(CanvasAction::Focus("flow".to_string()));
+    let node = h.state().doc().graph().nodes["flow"].pos;
+    let graph = h.state().doc().graph().clone();
+    h.state_mut()
+        .canvas_mut()
+        .frame_nodes(&graph, &["flow".to_string()]);
+    h.run_steps(3);
+    let canvas = h.state().canvas();
+    let screen = canvas.screen_rect().expect("drawn");
+    let corner = canvas.to_screen(egui::pos2(node.0, node.1));
+    assert!(screen.contains(corner), "{corner:?} not in {screen:?}");
+    assert!(
+        canvas.zoom() >= 0.9,
+        "framed one node at zoom {}",
+        canvas.zoom()
+    );
+    // The key: F with nothing selected shows the whole graph.
+    h.state_mut()
+        .canvas_mut()
+        .look_at(egui::pos2(-3000.0, -3000.0), 0.3);
+    h.run_steps(2);
+    h.key_press(egui::Key::F);
+    h.run_steps(3);
+    let canvas = h.state().canvas();
+    let corner = canvas.to_screen(egui::pos2(node.0, node.1));
+    assert!(canvas.screen_rect().expect("drawn").contains(corner));
+}
+
+#[test]
+fn a_chord_counts_with_the_modifiers_of_its_key_event_on_a_slow_frame() {
+    let (mut h, project, _r) = crate::editor::open_copy("graphs/watercolor.ron");
+    edit(&mut h);
+    // Ctrl was released before the frame ended: only the key event knows it was held.
+    for pressed in [true, false] {
+        h.event(egui::Event::Key {
+            key: egui::Key::S,
+            physical_key: None,
+            pressed,
+            repeat: false,
+            modifiers: egui::Modifiers::COMMAND,
+        });
+    }
+    h.run();
+    assert!(!h.state().doc().is_dirty(), "Ctrl+S saved");
+    let saved = atelier::graph::load(project.path().join("graphs/watercolor.ron")).expect("saved");
+    assert_eq!(
+        saved.exposed["edge_darkening"].default,
+        atelier::graph::ParamValue::Number(2.0)
+    );
+}
+
+#[test]
+fn shift_a_adds_a_node_that_follows_the_pointer_until_a_click_in_one_undo_step() {
+    let (mut h, _d) = open("graphs/soft_glow.ron");
+    h.run_steps(3);
+    let before = h.state().doc().graph().clone();
+    let screen = h.state().canvas().screen_rect().expect("drawn");
+    let first = screen.lerp_inside(egui::vec2(0.4, 0.7));
+    h.hover_at(first);
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::A);
+    h.run();
+    focused_text_input(&h).type_text("gauss");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    let id = h
+        .state()
+        .placing()
+        .expect("the new node follows the pointer")
+        .to_string();
+    let pos = |h: &Harness<'static, EditorApp>| {
+        let p = h.state().doc().graph().nodes[&id].pos;
+        egui::pos2(p.0, p.1)
+    };
+    let start = pos(&h);
+    let second = screen.lerp_inside(egui::vec2(0.6, 0.5));
+    h.hover_at(second);
+    h.run_steps(2);
+    let moved = pos(&h) - start;
+    let zoom = h.state().canvas().zoom();
+    let expected = (second - first) / zoom;
+    assert!(
+        (moved - expected).length() < 2.0,
+        "moved {moved:?}, the pointer {expected:?} (graph points)"
+    );
+    crate::editor::click_at(&mut h, second);
+    assert!(h.state().placing().is_none(), "the click put it down");
+    h.hover_at(first);
+    h.run_steps(2);
+    assert!(
+        (pos(&h) - (start + expected)).length() < 2.0,
+        "it stays where it was put"
+    );
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(
+        *h.state().doc().graph(),
+        before,
+        "one undo takes the node away"
+    );
+    // Escape while placing takes it back at once.
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::A);
+    h.run();
+    focused_text_input(&h).type_text("gauss");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    assert!(h.state().placing().is_some());
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    assert!(h.state().placing().is_none());
+    assert_eq!(*h.state().doc().graph(), before);
+}
+
+#[test]
+fn a_node_dropped_on_a_wire_is_inserted_into_it_and_undo_takes_it_out() {
+    use atelier::graph::SocketRef;
+    let (mut h, _d) = open("graphs/soft_glow.ron");
+    h.run_steps(3);
+    let id = h
+        .state_mut()
+        .add_node("fxaa", (300.0, 420.0))
+        .expect("added");
+    h.run_steps(6);
+    let before = h.state().doc().graph().clone();
+    // The wire blur.color → glow.layer, at its middle.
+    let a = crate::editor::pin(&h, "blur", "color", true);
+    let b = crate::editor::pin(&h, "glow", "layer", false);
+    let middle = a.lerp(b, 0.5);
+    // The new node dragged by its header (12 points below its corner) onto the wire.
+    let (x, y) = h.state().doc().graph().nodes[&id].pos;
+    let grip = h.state().canvas().to_screen(egui::pos2(x + 30.0, y + 12.0));
+    crate::editor::drag_with_pointer(&mut h, grip, middle, 4);
+    let links: Vec<(String, String)> = h
+        .state()
+        .doc()
+        .graph()
+        .links
+        .iter()
+        .map(|l| (l.from().to_string(), l.to().to_string()))
+        .collect();
+    let has = |f: &str, t: &str| links.iter().any(|(a, b)| a == f && b == t);
+    let input = SocketRef::new(id.clone(), "color").to_string();
+    assert!(has("blur.color", &input), "{links:?}");
+    assert!(has(&format!("{id}.color"), "glow.layer"), "{links:?}");
+    assert!(!has("blur.color", "glow.layer"), "{links:?}");
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(
+        *h.state().doc().graph(),
+        before,
+        "one undo: the move and the insertion"
+    );
+}
+
+#[test]
+fn panels_collapse_and_the_layout_is_remembered_for_the_next_session() {
+    let recovery = tempfile::tempdir().expect("temp dir");
+    let options = || crate::editor::options("graphs/watercolor.ron", recovery.path());
+    let mut h = crate::editor::editor(options());
+    h.run_steps(3);
+    h.get_by_label("viewport picture");
+    h.get_by_label("◨ viewer").click();
+    h.run_steps(12);
+    assert!(
+        h.query_by_label("viewport picture").is_none(),
+        "the viewer panel is hidden"
+    );
+    assert!(!h.state().settings().layout.viewer_open);
+    let canvas_width = h.state().canvas().screen_rect().expect("drawn").width();
+    h.state_mut().on_close();
+    drop(h);
+    let mut again = crate::editor::editor(options());
+    again.run_steps(3);
+    assert!(!again.state().settings().layout.viewer_open, "remembered");
+    assert!(again.query_by_label("viewport picture").is_none());
+    let width = again.state().canvas().screen_rect().expect("drawn").width();
+    assert!(
+        (width - canvas_width).abs() < 2.0,
+        "{width} vs {canvas_width}"
+    );
+    again.get_by_label("◨ viewer").click();
+    again.run_steps(12);
+    again.get_by_label("viewport picture");
+}
+
+#[test]
+fn save_as_and_open_go_through_the_file_dialog_and_recent_files_remember_them() {
+    use atelier::editor::dialog::Purpose;
+    let (mut h, project, _r) = crate::editor::open_copy("graphs/watercolor.ron");
+    edit(&mut h);
+    h.get_by_label("Save As…").click();
+    h.run_steps(3);
+    assert_eq!(h.state().file_dialog(), Some(Purpose::SaveAs));
+    // The name field has the focus and proposes the current name.
+    focused_text_input(&h);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run();
+    focused_text_input(&h).type_text("my_watercolor");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    let copy = project.path().join("graphs/my_watercolor.ron");
+    assert!(copy.exists(), "{}", copy.display());
+    assert!(h.state().doc().path().ends_with("my_watercolor.ron"));
+    assert!(!h.state().doc().is_dirty());
+    let saved = atelier::graph::load(&copy).expect("loads");
+    assert_eq!(saved.scene, "../assets/scenes/still_life.gltf");
+    let recent = &h.state().settings().recent;
+    assert!(
+        recent[0].ends_with("my_watercolor.ron") && recent[1].ends_with("watercolor.ron"),
+        "{recent:?}"
+    );
+    // Open… over an unsaved edit: pick oil.ron in the list, then the prompt asks.
+    h.state_mut()
+        .apply_change(atelier::editor::inspector::Change::Exposed {
+            name: "edge_darkening".to_string(),
+            value: atelier::graph::ParamValue::Number(3.0),
+        });
+    h.run();
+    assert!(h.state().doc().is_dirty());
+    h.get_by_label("Open…").click();
+    h.run_steps(3);
+    assert_eq!(h.state().file_dialog(), Some(Purpose::Open));
+    h.get_by_label_contains("oil.ron").click();
+    h.run();
+    // The dialog's own button (egui-file-dialog's label).
+    h.get_by_label("🗀  Open").click();
+    h.run_steps(2);
+    h.get_by_label("Unsaved edits");
+    h.get_by_label("Discard").click();
+    h.run_steps(2);
+    assert!(h.state().doc().path().ends_with("oil.ron"));
+    // Recent lists the graphs opened and saved.
+    h.get_by_label("Recent").click();
+    h.run();
+    h.query_all_by_label_contains("my_watercolor.ron")
+        .find(|n| n.accesskit_node().role() == egui::accesskit::Role::Button)
+        .expect("my_watercolor.ron in Recent")
+        .click();
+    h.run_steps(2);
+    assert!(h.state().doc().path().ends_with("my_watercolor.ron"));
+}
+
+#[test]
+fn the_art_panel_says_the_paint_is_the_scenes_and_which_graphs_read_each_channel() {
+    let (mut h, _d) = open("graphs/watercolor.ron");
+    h.run_steps(3);
+    h.get_by_label_contains("Paint, proxies and materials belong to the scene");
+    h.get_by_label("paint").click();
+    h.run();
+    // Which graphs read the pigment map, from the graph files themselves.
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut readers: Vec<String> = std::fs::read_dir(root.join("graphs"))
+        .expect("graphs")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .filter(|p| {
+            let g = atelier::graph::load(p).expect("a shipped graph loads");
+            g.links.iter().any(|l| {
+                l.from().socket == "pigment_ctrl" && g.nodes[&l.from().node].kind == "scene"
+            })
+        })
+        .map(|p| p.file_stem().expect("name").to_string_lossy().to_string())
+        .collect();
+    readers.sort();
+    assert!(readers.contains(&"watercolor".to_string()), "{readers:?}");
+    let label = format!("pigment.density — pigment_ctrl.b ({})", readers.join(", "));
+    h.query_all_by_label("channel")
+        .find(|n| n.accesskit_node().role() == egui::accesskit::Role::ComboBox)
+        .expect("the channel menu")
+        .click();
+    h.run();
+    h.get_by_label(&label).click();
+    h.run();
+    let water = atelier::graph::load(root.join("graphs/watercolor.ron")).expect("loads");
+    let mut nodes: Vec<String> = water
+        .links
+        .iter()
+        .filter(|l| l.from().socket == "pigment_ctrl")
+        .map(|l| l.to().node.clone())
+        .collect();
+    nodes.sort();
+    nodes.dedup();
+    h.get_by_label(&format!("read in this graph by {}", nodes.join(", ")));
 }

@@ -23,7 +23,10 @@ fn display() -> (String, Option<Xvfb>) {
     {
         return (d, None);
     }
-    let number = 90 + (std::process::id() % 500);
+    // One per test of this process (the window tests may run side by side).
+    static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let nth = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let number = 90 + (std::process::id() % 500) * 4 + nth % 4;
     let name = format!(":{number}");
     let child = Command::new("Xvfb")
         .args([
@@ -99,4 +102,56 @@ fn atelier_edit_opens_a_window_renders_and_closes_cleanly() {
         "{} colours: is the viewport empty?",
         colours.len()
     );
+}
+
+/// The window driven as a user would (scripted input through the real event path): Shift+A
+/// adds a node that follows the pointer, a click puts it down, Ctrl+Shift+S opens the file
+/// dialog, a name and Enter save there, Ctrl+Q quits without asking (nothing is unsaved).
+#[test]
+fn atelier_edit_in_a_window_edits_saves_through_the_dialog_and_quits() {
+    let (name, _xvfb) = display();
+    let project = crate::common::temp_project();
+    let state = tempfile::tempdir().expect("temp dir");
+    let script = state.path().join("script.txt");
+    std::fs::write(
+        &script,
+        "move 700 400\nkey shift+A\ntext gaussian\nkey Enter\nmove 720 420\nclick 720 420\n\
+         key ctrl+shift+S\nwait 5\ntext saved_in_window\nkey Enter\nwait 10\nkey ctrl+Q\n",
+    )
+    .expect("script");
+    let output = Command::new(env!("CARGO_BIN_EXE_atelier"))
+        .current_dir(project.path())
+        .args(["edit", "--size", "256x144", "graphs/watercolor.ron"])
+        .env("DISPLAY", &name)
+        // A guard only: the script quits long before.
+        .env("ATELIER_EDIT_SECONDS", "90")
+        .env("ATELIER_EDIT_SCRIPT", &script)
+        .env("ATELIER_RECOVERY_DIR", state.path())
+        .output()
+        .expect("atelier edit runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "exit {:?}\n{stderr}",
+        output.status
+    );
+    assert!(
+        !stderr.contains("closing"),
+        "the window closed by the guard, not by Ctrl+Q\n{stderr}"
+    );
+    let saved = project.path().join("graphs/saved_in_window.ron");
+    let graph = atelier::graph::load(&saved)
+        .unwrap_or_else(|e| panic!("{}: {e}\n{stderr}", saved.display()));
+    let original =
+        atelier::graph::load(project.path().join("graphs/watercolor.ron")).expect("loads");
+    assert_eq!(
+        graph.nodes.len(),
+        original.nodes.len() + 1,
+        "the added node is saved"
+    );
+    assert!(graph.nodes.values().any(|n| n.kind == "gaussian_blur"));
+    assert_eq!(graph.scene, original.scene);
+    // The save is remembered for Open Recent.
+    let settings = std::fs::read_to_string(state.path().join("editor.ron")).expect("settings");
+    assert!(settings.contains("saved_in_window.ron"), "{settings}");
 }

@@ -11,6 +11,7 @@ mod compiler;
 mod controls;
 mod editor;
 mod editor_ux;
+mod editor_viewer;
 mod editor_window;
 mod fuzz;
 mod golden;

@@ -60,6 +60,20 @@ impl Viewer<'_> {
         self.to_global.scaling < FAR_ZOOM
     }
 
+    /// Keeps text at least [`MIN_TEXT_PX`] high on screen: below 1:1 the node's text grows
+    /// in graph units as the zoom shrinks (at most by `MIN_TEXT_PX / (FAR_ZOOM · 14)`, where
+    /// the canvas switches to titles only).
+    fn readable(&self, ui: &mut Ui) {
+        let zoom = self.to_global.scaling.max(1e-3);
+        for (style, font) in ui.style_mut().text_styles.iter_mut() {
+            let least = match style {
+                egui::TextStyle::Heading => MIN_TEXT_PX * 1.3,
+                _ => MIN_TEXT_PX,
+            } / zoom;
+            font.size = font.size.max(least);
+        }
+    }
+
     fn pin(&self, info: PinInfo, socket: Option<SocketRef>, output: bool) -> SocketPin {
         SocketPin {
             info,
@@ -99,6 +113,15 @@ impl Viewer<'_> {
     }
 }
 
+/// The least height of canvas text on screen (points) while details show.
+pub(super) const MIN_TEXT_PX: f32 = 10.0;
+
+/// The height of node titles on screen when zoomed far out.
+const FAR_TITLE_PX: f32 = 13.0;
+
+/// The widest a far title gets (graph points): under the layout's column spacing.
+const FAR_TITLE_WIDTH: f32 = 330.0;
+
 impl SnarlViewer<String> for Viewer<'_> {
     fn title(&mut self, node: &String) -> String {
         match self.graph.nodes.get(node) {
@@ -119,10 +142,20 @@ impl SnarlViewer<String> for Viewer<'_> {
             return;
         };
         if self.far() {
-            // Zoomed far out the text is unreadable; a short title keeps big graphs fluid.
-            ui.label(&id);
+            // Zoomed far out only the title shows, large enough to read on screen and cut
+            // to the node's column so neighbours do not overlap.
+            let size = FAR_TITLE_PX / self.to_global.scaling.max(1e-3);
+            ui.set_max_width(FAR_TITLE_WIDTH);
+            let text = egui::RichText::new(&id).size(size).strong();
+            let text = if muted {
+                text.strikethrough().weak()
+            } else {
+                text
+            };
+            ui.add(egui::Label::new(text).truncate().selectable(false));
             return;
         }
+        self.readable(ui);
         ui.horizontal(|ui| {
             let title = self.title(&id);
             let text = if muted {
@@ -189,6 +222,7 @@ impl SnarlViewer<String> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<String>,
     ) -> impl SnarlPin + 'static {
+        self.readable(ui);
         let id = snarl.get_node(pin.id.node).cloned().unwrap_or_default();
         let socket = self.sockets(&id, false).into_iter().nth(pin.id.input);
         match socket {
@@ -220,6 +254,7 @@ impl SnarlViewer<String> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<String>,
     ) -> impl SnarlPin + 'static {
+        self.readable(ui);
         let id = snarl.get_node(pin.id.node).cloned().unwrap_or_default();
         let socket = self.sockets(&id, true).into_iter().nth(pin.id.output);
         match socket {
@@ -299,6 +334,7 @@ impl SnarlViewer<String> for Viewer<'_> {
         ui: &mut Ui,
         snarl: &mut Snarl<String>,
     ) {
+        self.readable(ui);
         let Some(id) = snarl.get_node(node).cloned() else {
             return;
         };
