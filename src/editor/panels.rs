@@ -107,7 +107,10 @@ impl EditorApp {
             .default_size(layout.inspector_width)
             .resizable(true)
             .show_collapsible(ui, &mut layout.inspector_open, |ui| {
-                egui::ScrollArea::vertical()
+                // Scrolling both ways keeps the panel as wide as the user made it: a node
+                // with wide rows would otherwise widen it and shift the canvas.
+                egui::ScrollArea::both()
+                    .auto_shrink([false, false])
                     .show(ui, |ui| self.inspector_ui(ui))
                     .inner
             })

@@ -763,3 +763,21 @@ fn the_art_panel_says_the_paint_is_the_scenes_and_which_graphs_read_each_channel
     nodes.dedup();
     h.get_by_label(&format!("read in this graph by {}", nodes.join(", ")));
 }
+
+#[test]
+fn selecting_a_node_keeps_the_inspector_as_wide_as_it_was() {
+    let (mut h, _d) = open("graphs/watercolor.ron");
+    h.run_steps(3);
+    let width = |h: &Harness<'static, EditorApp>| h.state().settings().layout.inspector_width;
+    let canvas =
+        |h: &Harness<'static, EditorApp>| h.state().canvas().screen_rect().expect("drawn").left();
+    let (before, left) = (width(&h), canvas(&h));
+    // Nodes with the widest rows: file paths, colours, enums.
+    for node in ["paper", "scene", "filters", "lighting"] {
+        h.state_mut()
+            .canvas_action(CanvasAction::Focus(node.to_string()));
+        h.run_steps(3);
+        assert_eq!(width(&h), before, "the inspector widened for `{node}`");
+        assert_eq!(canvas(&h), left, "the canvas moved for `{node}`");
+    }
+}
