@@ -1,5 +1,5 @@
-//! Image files: writing rendered targets (PNG 8-bit sRGB, EXR 32-bit float) atomically, and
-//! reading images for the `image` node.
+//! Image files: writing rendered targets (PNG 8- or 16-bit, sRGB-tagged colour with the print
+//! resolution; EXR 32-bit float) atomically, and reading images for the `image` node.
 
 use crate::gpu::TargetImage;
 use crate::registry::SocketType;
@@ -65,6 +65,101 @@ pub fn to_rgba8(image: &TargetImage, ty: SocketType) -> Vec<u8> {
         .collect()
 }
 
+/// 16-bit RGBA of a target, by the rules of [`to_rgba8`], as the PNG's big-endian samples.
+pub fn to_rgba16_be(image: &TargetImage, ty: SocketType) -> Vec<u8> {
+    image
+        .data
+        .chunks_exact(4)
+        .flat_map(|p| {
+            (0..4).flat_map(move |i| {
+                let v = p[i];
+                let v = if ty != SocketType::Color && i == 3 {
+                    1.0
+                } else if ty == SocketType::Color && i < 3 {
+                    linear_to_srgb(v)
+                } else if v.is_finite() {
+                    v.clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                ((v * 65535.0 + 0.5) as u16).to_be_bytes()
+            })
+        })
+        .collect()
+}
+
+/// How a PNG is written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PngOptions {
+    /// 8 or 16 bits per sample.
+    pub bits: u8,
+    /// The print resolution written into the file (pHYs, in dots per inch).
+    pub dpi: Option<f64>,
+}
+
+impl Default for PngOptions {
+    fn default() -> Self {
+        PngOptions { bits: 8, dpi: None }
+    }
+}
+
+/// The largest resolution `--dpi` takes (a 16384-pixel side is then 1.6 inches).
+pub const MAX_DPI: f64 = 10000.0;
+
+/// Parses `--dpi`: dots per inch in (0, [`MAX_DPI`]].
+pub fn parse_dpi(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(d) if d.is_finite() && d > 0.0 && d <= MAX_DPI => Ok(d),
+        _ => Err(format!(
+            "`{text}` is not a resolution; use dots per inch in (0, {MAX_DPI}], e.g. 300"
+        )),
+    }
+}
+
+/// Parses `--bit-depth`: 8 or 16.
+pub fn parse_bits(text: &str) -> Result<u8, String> {
+    match text.trim() {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!(
+            "`{text}` is not a PNG bit depth; use 8 or 16 (EXR is always 32-bit float)"
+        )),
+    }
+}
+
+/// Encodes a PNG: colour is tagged sRGB (the samples are sRGB-encoded), data is not (its
+/// samples are raw values); the resolution, when given, goes into pHYs as pixels per metre.
+fn encode_png(
+    out: impl std::io::Write,
+    image: &TargetImage,
+    ty: SocketType,
+    options: &PngOptions,
+) -> Result<(), png::EncodingError> {
+    let mut encoder = png::Encoder::new(out, image.width, image.height);
+    encoder.set_color(png::ColorType::Rgba);
+    let samples = if options.bits == 16 {
+        encoder.set_depth(png::BitDepth::Sixteen);
+        to_rgba16_be(image, ty)
+    } else {
+        encoder.set_depth(png::BitDepth::Eight);
+        to_rgba8(image, ty)
+    };
+    if ty == SocketType::Color {
+        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    }
+    if let Some(dpi) = options.dpi {
+        let per_metre = (dpi / 0.0254).round() as u32;
+        encoder.set_pixel_dims(Some(png::PixelDimensions {
+            xppu: per_metre,
+            yppu: per_metre,
+            unit: png::Unit::Meter,
+        }));
+    }
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&samples)?;
+    writer.finish()
+}
+
 /// Checks that an output path has a supported extension and an existing folder, so that a
 /// render can fail before any GPU work.
 pub fn check_output_path(path: &Path) -> Result<image::ImageFormat, ImageError> {
@@ -93,26 +188,42 @@ pub fn check_output_path(path: &Path) -> Result<image::ImageFormat, ImageError> 
     Ok(format)
 }
 
-/// Writes PNG or EXR by extension, through a temporary file and a rename, so a failed write
-/// never leaves a partial image behind.
+/// Writes PNG (8-bit) or EXR by extension, through a temporary file and a rename, so a failed
+/// write never leaves a partial image behind.
 pub fn write_image(
     path: impl AsRef<Path>,
     image: &TargetImage,
     ty: SocketType,
 ) -> Result<(), ImageError> {
+    write_image_with(path, image, ty, &PngOptions::default())
+}
+
+/// [`write_image`] with the PNG's bit depth and resolution.
+pub fn write_image_with(
+    path: impl AsRef<Path>,
+    image: &TargetImage,
+    ty: SocketType,
+    options: &PngOptions,
+) -> Result<(), ImageError> {
     let path = path.as_ref();
     let format = check_output_path(path)?;
+    if image.data.len() != image.width as usize * image.height as usize * 4 {
+        return Err(err(path, "image buffer has the wrong size"));
+    }
     let tmp = crate::files::sibling_temp(path);
     let result = match format {
-        image::ImageFormat::Png => {
-            let buf = image::RgbaImage::from_raw(image.width, image.height, to_rgba8(image, ty))
-                .ok_or_else(|| err(path, "image buffer has the wrong size"))?;
-            buf.save_with_format(&tmp, format)
-        }
+        image::ImageFormat::Png => std::fs::File::create(&tmp)
+            .map_err(|e| e.to_string())
+            .and_then(|f| {
+                let mut out = std::io::BufWriter::new(f);
+                encode_png(&mut out, image, ty, options).map_err(|e| e.to_string())?;
+                std::io::Write::flush(&mut out).map_err(|e| e.to_string())
+            }),
         _ => {
             let buf = image::Rgba32FImage::from_raw(image.width, image.height, image.data.clone())
                 .ok_or_else(|| err(path, "image buffer has the wrong size"))?;
             buf.save_with_format(&tmp, format)
+                .map_err(|e| e.to_string())
         }
     };
     if let Err(e) = result {

@@ -43,6 +43,12 @@ pub struct RenderArgs {
     /// The output image; with --frames, a pattern such as out_####.png.
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
+    /// Bits per sample of a PNG: 8, or 16 for print (EXR is always 32-bit float).
+    #[arg(long, default_value_t = 8, value_parser = crate::image_io::parse_bits)]
+    bit_depth: u8,
+    /// The print resolution written into a PNG, in dots per inch (e.g. 300).
+    #[arg(long, value_parser = crate::image_io::parse_dpi)]
+    dpi: Option<f64>,
 }
 
 /// Parses a frame rate in (0, 1000].
@@ -89,6 +95,10 @@ pub(super) fn run(project: Option<&Path>, args: &RenderArgs) -> anyhow::Result<E
         project: &project,
         loaded: &loaded,
         all_targets: args.all_targets,
+        png: crate::image_io::PngOptions {
+            bits: args.bit_depth,
+            dpi: args.dpi,
+        },
     };
     match args.frames {
         Some(range) => {
@@ -107,11 +117,16 @@ fn check_output(args: &RenderArgs) -> anyhow::Result<()> {
     if args.frames.is_some() {
         crate::sequence::check_pattern(output).map_err(anyhow::Error::msg)?;
     }
-    if args.all_targets
-        && !output
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
-    {
+    let exr = output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if exr && (args.bit_depth != 8 || args.dpi.is_some()) {
+        bail!(
+            "{}: --bit-depth and --dpi are for PNG output (an EXR is 32-bit float and carries no print resolution); name a .png file",
+            output.display()
+        );
+    }
+    if args.all_targets && !exr {
         bail!(
             "{}: --all-targets writes the layers of one multi-layer EXR; name a .exr file",
             output.display()
@@ -137,6 +152,8 @@ struct Job<'a> {
     loaded: &'a LoadedGraph,
     /// Write every target as the layers of one EXR instead of the output alone.
     all_targets: bool,
+    /// Bit depth and print resolution of PNG output.
+    png: crate::image_io::PngOptions,
 }
 
 /// What [`render_to`] wrote.
@@ -167,7 +184,7 @@ fn render_to(
     let rendered = renderer
         .render(project, loaded, request)
         .map_err(|e| anyhow!("{e}{}", registry_notes(project)))?;
-    crate::image_io::write_image(path, &rendered.image, rendered.socket_type)?;
+    crate::image_io::write_image_with(path, &rendered.image, rendered.socket_type, &job.png)?;
     Ok(Written::Image(Box::new(rendered)))
 }
 

@@ -9,7 +9,7 @@ use super::presets::ShelfAction;
 use super::state::{EditorApp, LogLevel};
 use crate::graph::{Graph, SocketRef, edit};
 use crate::registry::Registry;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The undo gesture of placing a new node (its add and the moves until the click).
 const PLACING: &str = "placing";
@@ -29,6 +29,8 @@ pub(super) enum Action {
     Open(PathBuf),
     /// Quit (Ctrl+Q), after asking about unsaved edits.
     Quit,
+    /// The graph's file from disk, after asking about unsaved edits.
+    ReloadFromDisk,
     Undo,
     Redo,
     OpenPalette,
@@ -118,6 +120,7 @@ impl EditorApp {
             Action::Save => self.save(),
             Action::Open(path) => self.replace_asking(super::prompt::Replacing::Open(path)),
             Action::Quit => self.replace_asking(super::prompt::Replacing::Quit),
+            Action::ReloadFromDisk => self.replace_asking(super::prompt::Replacing::Reload),
             Action::Undo => self.undo(),
             Action::Redo => self.redo(),
             Action::OpenPalette => {
@@ -198,18 +201,7 @@ impl EditorApp {
             }
             Action::Rerender => self.changed(),
             Action::Viewer(a) => self.viewer_action(a),
-            Action::FileDialog(purpose) => {
-                let path = self.doc.path();
-                let folder = path
-                    .parent()
-                    .map(Path::to_path_buf)
-                    .unwrap_or_else(|| self.session.project.root.clone());
-                let name = path
-                    .file_name()
-                    .map(|n| n.to_string_lossy().to_string())
-                    .unwrap_or_default();
-                self.dialogs.open(purpose, &folder, &name);
-            }
+            Action::FileDialog(purpose) => self.open_file_dialog(purpose),
             Action::SaveAs(path) => self.save_as(&path),
             Action::FrameSelected(nodes) => self.canvas.frame_nodes(self.doc.graph(), &nodes),
             Action::AcceptRecovery => self.accept_recovery(),

@@ -6,6 +6,22 @@ use super::commands::Action;
 use egui_file_dialog::{DialogState, FileDialog};
 use std::path::{Path, PathBuf};
 
+impl super::state::EditorApp {
+    /// Opens the file dialog in the open graph's folder (Save As proposes its name).
+    pub(super) fn open_file_dialog(&mut self, purpose: Purpose) {
+        let path = self.doc.path();
+        let folder = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| self.session.project.root.clone());
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        self.dialogs.open(purpose, &folder, &name);
+    }
+}
+
 /// What the open dialog was opened for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Purpose {

@@ -35,6 +35,8 @@ pub(super) struct Files {
     pub(super) quit: bool,
     /// The window is closing with the user's consent.
     pub(super) closing: bool,
+    /// The graph's file changed on disk while the graph had unsaved edits (both kept).
+    pub(super) changed_on_disk: bool,
 }
 
 impl Files {
@@ -48,6 +50,7 @@ impl Files {
             pending: None,
             quit: false,
             closing: false,
+            changed_on_disk: false,
         }
     }
 }
@@ -73,6 +76,7 @@ impl EditorApp {
                 );
                 let path = self.doc.path().to_path_buf();
                 self.settings.now.remember(&path);
+                self.files.changed_on_disk = false;
                 if let Some(dir) = &self.files.recovery_dir {
                     remove_if_there(&recovery::file_for(dir, self.doc.path()));
                     remove_if_there(&recovery::art_file_for(dir, self.doc.path()));
@@ -81,6 +85,27 @@ impl EditorApp {
             Err(e) => self.log(
                 LogLevel::Error,
                 format!("not saved (the file on disk is unchanged): {e}"),
+            ),
+        }
+    }
+
+    /// Replaces the graph with its file on disk, as an undoable step (the user chose the
+    /// file's version over unsaved edits).
+    pub(super) fn reload_from_disk(&mut self) {
+        let path = self.doc.path().to_path_buf();
+        match crate::graph::load(&path) {
+            Ok(graph) => {
+                self.doc.replace_from_disk(graph);
+                self.files.changed_on_disk = false;
+                self.changed();
+                self.log(
+                    LogLevel::Info,
+                    format!("reloaded {} from disk", path.display()),
+                );
+            }
+            Err(e) => self.log(
+                LogLevel::Error,
+                format!("not reloaded (the graph in the editor is unchanged): {e}"),
             ),
         }
     }
@@ -165,6 +190,7 @@ impl EditorApp {
                 self.preview.node_errors.clear();
                 self.offer_recovery();
                 self.changed();
+                self.files.changed_on_disk = false;
                 self.settings.now.remember(path);
                 self.log(LogLevel::Info, format!("opened {}", path.display()));
             }
@@ -277,10 +303,11 @@ impl EditorApp {
             self.doc.replace_from_disk(graph);
         }
         if report.graph_conflict {
+            self.files.changed_on_disk = true;
             self.log(
                 LogLevel::Warning,
                 format!(
-                    "{} changed on disk while it has unsaved edits; kept your edits (save to overwrite, or reopen)",
+                    "{} changed on disk while it has unsaved edits; kept your edits (save to overwrite, or ⟳ changed on disk to take the file's version)",
                     self.doc.path().display()
                 ),
             );

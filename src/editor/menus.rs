@@ -66,6 +66,19 @@ impl EditorApp {
             .response
             .on_hover_text("graphs opened or saved lately in this project");
         });
+        if self.files.changed_on_disk
+            && ui
+                .button(
+                    egui::RichText::new("⟳ changed on disk")
+                        .color(egui::Color32::from_rgb(220, 170, 60)),
+                )
+                .on_hover_text(
+                    "the graph's file changed on disk while it has unsaved edits: reload it (asks first)",
+                )
+                .clicked()
+        {
+            actions.push(Action::ReloadFromDisk);
+        }
         if ui
             .add_enabled(self.doc.can_undo(), egui::Button::new("Undo"))
             .on_hover_text("Ctrl+Z")

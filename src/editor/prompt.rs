@@ -1,6 +1,6 @@
 //! Nothing replaces a graph with unsaved edits without asking: opening another graph, a preset
-//! of another graph, Quit (Ctrl+Q) and the window's close button first offer Save, Discard or
-//! Cancel.
+//! of another graph, reloading a graph changed on disk, Quit (Ctrl+Q) and the window's close
+//! button first offer Save, Discard or Cancel.
 
 use super::state::{EditorApp, LogLevel};
 use std::path::PathBuf;
@@ -12,6 +12,8 @@ pub enum Replacing {
     /// A preset of another graph (it opens that graph).
     Preset(PathBuf),
     Quit,
+    /// The graph's file changed on disk while it had unsaved edits: take the file's version.
+    Reload,
 }
 
 /// The answer.
@@ -74,6 +76,7 @@ impl EditorApp {
             Replacing::Open(path) => self.open(&path),
             Replacing::Preset(file) => self.apply_preset_here_or_there(&file),
             Replacing::Quit => self.files.quit = true,
+            Replacing::Reload => self.reload_from_disk(),
         }
     }
 
@@ -86,6 +89,7 @@ impl EditorApp {
             Replacing::Open(p) => format!("Opening {}", p.display()),
             Replacing::Preset(p) => format!("The preset {} opens another graph;", p.display()),
             Replacing::Quit => "Quitting".to_string(),
+            Replacing::Reload => "Reloading the file from disk".to_string(),
         };
         let name = self.doc.path().display().to_string();
         let mut answer = None;

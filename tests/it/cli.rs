@@ -69,6 +69,114 @@ fn render_writes_png_and_exr() {
     assert!(far > center && center > 0.0, "far {far}, centre {center}");
 }
 
+/// A PNG's header facts: bit depth, pixels per metre (pHYs) and whether it is tagged sRGB.
+fn png_facts(path: &Path) -> (png::BitDepth, Option<png::PixelDimensions>, bool, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(path).expect("open"),
+    ));
+    let mut reader = decoder.read_info().expect("a PNG");
+    let info = reader.info();
+    let facts = (info.bit_depth, info.pixel_dims, info.srgb.is_some());
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    reader.next_frame(&mut buf).expect("pixels");
+    (facts.0, facts.1, facts.2, buf)
+}
+
+#[test]
+fn render_writes_16_bit_pngs_for_print_with_the_resolution_and_the_srgb_tag() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = common::root();
+    let render = |name: &str, extra: &[&str]| {
+        let path = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            "graphs/framework.ron",
+            "--size",
+            "64x36",
+            "-o",
+            path.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = atelier(&args, &root);
+        assert!(o.status.success(), "{}", stderr(&o));
+        path
+    };
+    let eight = render("eight.png", &[]);
+    let sixteen = render("sixteen.png", &["--bit-depth", "16", "--dpi", "300"]);
+    let (bits, dims, srgb, samples8) = png_facts(&eight);
+    assert_eq!(bits, png::BitDepth::Eight);
+    assert!(
+        dims.is_none() && srgb,
+        "8-bit: no resolution asked, sRGB tagged"
+    );
+    let (bits, dims, srgb, samples16) = png_facts(&sixteen);
+    assert_eq!(bits, png::BitDepth::Sixteen);
+    assert!(srgb);
+    let dims = dims.expect("pHYs");
+    // 300 dpi = 300 / 0.0254 m = 11811 pixels per metre.
+    assert_eq!(
+        (dims.xppu, dims.yppu, dims.unit),
+        (11811, 11811, png::Unit::Meter)
+    );
+    // The same picture, with 8 more bits: each 16-bit sample rounds to its 8-bit one.
+    assert_eq!(samples16.len(), samples8.len() * 2);
+    let worst = samples8
+        .iter()
+        .zip(samples16.chunks_exact(2))
+        .map(|(&a, b)| {
+            let v = f64::from(u16::from_be_bytes([b[0], b[1]])) / 257.0;
+            (v - f64::from(a)).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        worst <= 0.51,
+        "a 16-bit sample is {worst} 8-bit steps from the 8-bit render"
+    );
+    // Data is not colour: no sRGB tag.
+    let depth = render(
+        "depth.png",
+        &["--target", "scene.depth", "--bit-depth", "16"],
+    );
+    assert!(!png_facts(&depth).2, "a depth target is tagged sRGB");
+    // Refusals name the flag and what it takes.
+    for (args, expected) in [
+        (
+            vec!["--bit-depth", "12"],
+            "`12` is not a PNG bit depth; use 8 or 16",
+        ),
+        (
+            vec!["--dpi", "0"],
+            "`0` is not a resolution; use dots per inch",
+        ),
+        (vec!["--dpi", "nan"], "`nan` is not a resolution"),
+    ] {
+        let mut all = vec!["render", "graphs/framework.ron", "-o", "x.png"];
+        all.extend(args);
+        let o = atelier(&all, dir.path());
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(expected), "{}", stderr(&o));
+    }
+    let exr = dir.path().join("x.exr");
+    let o = atelier(
+        &[
+            "render",
+            "graphs/framework.ron",
+            "--dpi",
+            "300",
+            "-o",
+            exr.to_str().unwrap(),
+        ],
+        &root,
+    );
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("--bit-depth and --dpi are for PNG output"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!exr.exists());
+}
+
 #[test]
 fn truncated_graph_fails_with_location_and_no_output() {
     let dir = tempfile::tempdir().unwrap();

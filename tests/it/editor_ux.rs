@@ -781,3 +781,41 @@ fn selecting_a_node_keeps_the_inspector_as_wide_as_it_was() {
         assert_eq!(canvas(&h), left, "the canvas moved for `{node}`");
     }
 }
+
+#[test]
+fn a_graph_changed_on_disk_over_unsaved_edits_is_reloaded_only_after_asking() {
+    let (mut h, project, _r) = crate::editor::open_copy("graphs/watercolor.ron");
+    edit(&mut h);
+    let path = project.path().join("graphs/watercolor.ron");
+    let mut on_disk = atelier::graph::load(&path).expect("loads");
+    on_disk
+        .exposed
+        .get_mut("edge_darkening")
+        .expect("exposed")
+        .default = atelier::graph::ParamValue::Number(0.5);
+    atelier::graph::save(&on_disk, &path).expect("written by someone else");
+    let start = std::time::Instant::now();
+    while h.query_by_label("⟳ changed on disk").is_none()
+        && start.elapsed() < std::time::Duration::from_secs(10)
+    {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.run_steps(2);
+    }
+    // The edits are kept until the user chooses.
+    assert_eq!(
+        h.state().doc().graph().exposed["edge_darkening"].default,
+        atelier::graph::ParamValue::Number(2.0)
+    );
+    h.get_by_label("⟳ changed on disk").click();
+    h.run();
+    h.get_by_label("Unsaved edits");
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(h.state().doc().is_dirty(), "Cancel keeps the edits");
+    h.get_by_label("⟳ changed on disk").click();
+    h.run();
+    h.get_by_label("Discard").click();
+    h.run_steps(2);
+    assert_eq!(*h.state().doc().graph(), on_disk, "the file's version");
+    assert!(h.query_by_label("⟳ changed on disk").is_none());
+}
