@@ -10,6 +10,7 @@ mod ci;
 mod compare;
 mod edit;
 mod look;
+mod new_kind;
 mod render;
 mod watch;
 
@@ -20,6 +21,7 @@ pub use ci::CiArgs;
 pub use compare::CompareArgs;
 pub use edit::EditArgs;
 pub use look::LookArgs;
+pub use new_kind::NewKindArgs;
 pub use render::RenderArgs;
 pub use watch::WatchArgs;
 
@@ -85,6 +87,9 @@ pub enum Command {
     /// Lay graph files out for the editor: layers from the sources, few crossings, wrapped
     /// into bands that fit a view of `--aspect`; saves each atomically (positions only).
     Arrange(ArrangeArgs),
+    /// Write a new node kind: `nodes/FOLDER/NAME.ron` and `shaders/FOLDER/NAME.wgsl` from its
+    /// sockets and parameters, a pass that loads and renders as it is (then edit both).
+    NewKind(NewKindArgs),
 }
 
 /// Bad input of `compare` and `ci`: nothing was compared, so the exit status is 2 (every other
@@ -129,6 +134,7 @@ fn dispatch(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Ci(args) => ci::run(project, args),
         Command::Look(args) => look::run(args),
         Command::Arrange(args) => arrange::run(args),
+        Command::NewKind(args) => new_kind::run(project, args),
     }
 }
 

@@ -89,6 +89,10 @@ pub(super) enum Action {
     },
     /// Zoom, pan, A/B compare and the pop-out of the viewer.
     Viewer(super::viewport::ViewerAction),
+    /// Opens the "New kind…" form.
+    OpenNewKind,
+    /// Writes, loads and places a new node kind.
+    CreateKind(crate::registry::template::KindSpec),
     /// Opens the file dialog for Open or Save As.
     FileDialog(super::dialog::Purpose),
     SaveAs(PathBuf),
@@ -202,6 +206,8 @@ impl EditorApp {
             Action::Rerender => self.changed(),
             Action::Viewer(a) => self.viewer_action(a),
             Action::FileDialog(purpose) => self.open_file_dialog(purpose),
+            Action::OpenNewKind => self.panels.new_kind.open = true,
+            Action::CreateKind(spec) => self.create_kind(spec),
             Action::SaveAs(path) => self.save_as(&path),
             Action::FrameSelected(nodes) => self.canvas.frame_nodes(self.doc.graph(), &nodes),
             Action::AcceptRecovery => self.accept_recovery(),

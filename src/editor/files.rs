@@ -282,10 +282,16 @@ impl EditorApp {
         if changed.is_empty() {
             return;
         }
+        self.apply_changed_files(&changed);
+    }
+
+    /// Applies changed project files as hot reload does (the watcher's, or files the editor
+    /// wrote itself, such as a new kind).
+    pub(super) fn apply_changed_files(&mut self, changed: &[PathBuf]) {
         let unsaved = self.doc.is_dirty();
         let (report, from_disk) =
             self.session
-                .apply(&changed, self.doc.loaded(), unsaved, &mut self.renderer);
+                .apply(changed, self.doc.loaded(), unsaved, &mut self.renderer);
         let root = self.session.project.root.clone();
         for k in &report.kinds {
             self.preview.kind_errors.remove(k);

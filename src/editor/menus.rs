@@ -1,5 +1,6 @@
-//! The toolbar's file commands (Save, Save As…, Open…, Open Recent, Undo, Redo, Quit) and
-//! the switches that show or hide the side panels.
+//! The toolbar's file commands (Save, Save As…, Open…, Open Recent, Undo, Redo, Quit), its
+//! graph commands (Add node…, New kind…, Fit, Arrange, Frame, Copy, Paste) and the switches
+//! that show or hide the side panels.
 
 use super::commands::Action;
 use super::dialog::Purpose;
@@ -99,6 +100,62 @@ impl EditorApp {
             .clicked()
         {
             actions.push(Action::Quit);
+        }
+    }
+
+    /// Add node…, Fit, Arrange, Frame, Copy and Paste.
+    pub(super) fn graph_buttons(
+        &self,
+        ui: &mut egui::Ui,
+        ctx: &egui::Context,
+        actions: &mut Vec<Action>,
+    ) {
+        if ui
+            .button("Add node…")
+            .on_hover_text("Shift+A; right-click the canvas, or drop a wire on it")
+            .clicked()
+        {
+            actions.push(Action::OpenPalette);
+        }
+        if ui
+            .button("New kind…")
+            .on_hover_text("write a new node kind (descriptor and WGSL) and place it")
+            .clicked()
+        {
+            actions.push(Action::OpenNewKind);
+        }
+        if ui
+            .button("Fit")
+            .on_hover_text("show the whole graph (Home)")
+            .clicked()
+        {
+            actions.push(Action::Fit);
+        }
+        if ui
+            .button("Arrange")
+            .on_hover_text("lay the nodes out in columns, sources on the left")
+            .clicked()
+        {
+            actions.push(Action::Arrange);
+        }
+        let selected = self.canvas.selected(ctx);
+        if ui
+            .button("Frame")
+            .on_hover_text("a named backdrop around the selected nodes")
+            .clicked()
+        {
+            actions.push(Action::AddFrame(selected.clone()));
+        }
+        if ui.button("Copy").clicked() {
+            actions.push(Action::Copy {
+                nodes: selected,
+                cut: false,
+            });
+        }
+        if ui.button("Paste").clicked()
+            && let Some(text) = self.clipboard.clone()
+        {
+            actions.push(Action::Paste(text));
         }
     }
 

@@ -27,6 +27,7 @@ mod files;
 pub mod find;
 pub mod inspector;
 mod menus;
+pub mod new_kind;
 pub mod palette;
 mod panels;
 pub mod presets;

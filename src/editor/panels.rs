@@ -59,6 +59,8 @@ pub(super) struct Panels {
     pub(super) last_dab: Option<egui::Pos2>,
     /// The viewer shows in a window of its own.
     pub(super) viewer_popped: bool,
+    /// The "New kind…" form.
+    pub(super) new_kind: super::new_kind::NewKindForm,
     /// Which graphs of the project read each control channel.
     pub(super) art_scope: super::art_scope::ArtScope,
     /// The palette was opened with Shift+A: its pick follows the pointer.
@@ -84,6 +86,7 @@ impl Panels {
             last_dab: None,
             viewer_popped: false,
             art_scope: Default::default(),
+            new_kind: Default::default(),
             place_at_pointer: false,
             placing: None,
         }
@@ -134,6 +137,7 @@ impl EditorApp {
         self.act(ctx, actions);
         let mut actions = self.palette_window(ctx);
         actions.extend(self.find_window(ctx));
+        actions.extend(self.new_kind_window(ctx));
         self.act(ctx, actions);
         let actions: Vec<Action> = self.dialogs.show(ctx).into_iter().collect();
         self.act(ctx, actions);
@@ -304,50 +308,6 @@ impl EditorApp {
             {
                 actions.push(Action::JumpTo(id));
             }
-        }
-    }
-
-    /// Add node…, Fit, Arrange, Frame, Copy and Paste.
-    fn graph_buttons(&self, ui: &mut egui::Ui, ctx: &egui::Context, actions: &mut Vec<Action>) {
-        if ui
-            .button("Add node…")
-            .on_hover_text("Shift+A; right-click the canvas, or drop a wire on it")
-            .clicked()
-        {
-            actions.push(Action::OpenPalette);
-        }
-        if ui
-            .button("Fit")
-            .on_hover_text("show the whole graph (Home)")
-            .clicked()
-        {
-            actions.push(Action::Fit);
-        }
-        if ui
-            .button("Arrange")
-            .on_hover_text("lay the nodes out in columns, sources on the left")
-            .clicked()
-        {
-            actions.push(Action::Arrange);
-        }
-        let selected = self.canvas.selected(ctx);
-        if ui
-            .button("Frame")
-            .on_hover_text("a named backdrop around the selected nodes")
-            .clicked()
-        {
-            actions.push(Action::AddFrame(selected.clone()));
-        }
-        if ui.button("Copy").clicked() {
-            actions.push(Action::Copy {
-                nodes: selected,
-                cut: false,
-            });
-        }
-        if ui.button("Paste").clicked()
-            && let Some(text) = self.clipboard.clone()
-        {
-            actions.push(Action::Paste(text));
         }
     }
 

@@ -11,6 +11,7 @@ mod scene_features;
 mod scene_variants;
 mod shader;
 mod socket;
+pub mod template;
 mod tier;
 mod value;
 

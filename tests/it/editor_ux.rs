@@ -819,3 +819,70 @@ fn a_graph_changed_on_disk_over_unsaved_edits_is_reloaded_only_after_asking() {
     assert_eq!(*h.state().doc().graph(), on_disk, "the file's version");
     assert!(h.query_by_label("⟳ changed on disk").is_none());
 }
+
+#[test]
+fn new_kind_writes_a_kind_that_loads_at_once_and_places_a_node_of_it() {
+    let (mut h, project, _r) = crate::editor::open_copy("graphs/soft_glow.ron");
+    h.get_by_label("New kind…").click();
+    h.run();
+    h.get_by_label("kind name").click();
+    h.run();
+    focused_text_input(&h).type_text("glaze_tint");
+    h.run();
+    h.get_by_label("Create").click();
+    h.run_steps(4);
+    let ron = project.path().join("nodes/custom/glaze_tint.ron");
+    let wgsl = project.path().join("shaders/custom/glaze_tint.wgsl");
+    assert!(ron.exists() && wgsl.exists());
+    assert!(h.state().project().registry.get("glaze_tint").is_some());
+    let placed: Vec<_> = h
+        .state()
+        .doc()
+        .graph()
+        .nodes
+        .iter()
+        .filter(|(_, n)| n.kind == "glaze_tint")
+        .map(|(id, _)| id.clone())
+        .collect();
+    assert_eq!(placed.len(), 1, "one node of the new kind");
+    // It works in the graph: wired between the blur and the glow it renders without error.
+    let id = placed[0].clone();
+    h.state_mut().canvas_action(CanvasAction::Connect(
+        atelier::graph::SocketRef::new("blur", "color"),
+        atelier::graph::SocketRef::new(id.clone(), "color"),
+    ));
+    h.state_mut().canvas_action(CanvasAction::Connect(
+        atelier::graph::SocketRef::new(id.clone(), "color"),
+        atelier::graph::SocketRef::new("glow", "layer"),
+    ));
+    h.run_steps(4);
+    assert!(
+        h.state().node_errors().is_empty(),
+        "{:?}",
+        h.state().node_errors()
+    );
+    assert!(
+        h.state()
+            .plan()
+            .is_some_and(|p| p.passes.iter().any(|p| p.node == id)),
+        "the new kind's pass runs"
+    );
+    // One undo takes the node away; the files stay (they are the project's now).
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(3);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(3);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(3);
+    assert!(!h.state().doc().graph().nodes.contains_key(&id));
+    // The same name again is refused in the form, naming the file.
+    h.get_by_label("New kind…").click();
+    h.run();
+    h.get_by_label("kind name").click();
+    h.run();
+    focused_text_input(&h).type_text("glaze_tint");
+    h.run();
+    h.get_by_label("Create").click();
+    h.run_steps(2);
+    h.get_by_label_contains("glaze_tint.ron exists already");
+}

@@ -276,3 +276,129 @@ fn passes_are_timed_on_the_cpu_or_with_gpu_timestamps() {
         }
     }
 }
+
+/// `atelier new-kind` in a temporary project.
+fn new_kind(project: &Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_atelier"))
+        .arg("new-kind")
+        .args(args)
+        .current_dir(project)
+        .output()
+        .expect("atelier runs")
+}
+
+#[test]
+fn a_new_kind_from_the_template_passes_check_and_renders_its_inputs_through() {
+    let project = common::temp_project();
+    let dir = project.path();
+    let o = new_kind(
+        dir,
+        &[
+            "ink_wash",
+            "--input",
+            "color:Color",
+            "--input",
+            "depth:Depth",
+            "--param",
+            "amount:Float",
+            "--param",
+            "tint:Color",
+            "--param",
+            "mode:Enum",
+            "--param",
+            "on:Bool",
+            "--param",
+            "steps:Int",
+            "--param",
+            "dir:Vec2",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = new_kind(
+        dir,
+        &[
+            "split_tensor",
+            "--category",
+            "oil",
+            "--input",
+            "t:Tensor",
+            "--output",
+            "a:Mask",
+            "--output",
+            "b:Vector",
+            "--output",
+            "c:Tensor",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(
+        dir.join("graphs/new_kinds.ron"),
+        r#"Graph(
+    format: 1,
+    scene: "../assets/scenes/still_life.gltf",
+    nodes: {
+        "scene": (kind: "scene", pos: (0.0, 0.0)),
+        "wash": (kind: "ink_wash", params: {"amount": 0.25}, pos: (300.0, 0.0)),
+        "lab": (kind: "rgb_to_lab", pos: (300.0, 300.0)),
+        "tensor": (kind: "structure_tensor", pos: (600.0, 300.0)),
+        "split": (kind: "split_tensor", pos: (900.0, 300.0)),
+        "out": (kind: "output", pos: (600.0, 0.0)),
+    },
+    links: [
+        ("lab.lab", "tensor.lab"),
+        ("scene.color", "lab.color"),
+        ("scene.color", "wash.color"),
+        ("scene.depth", "wash.depth"),
+        ("tensor.tensor", "split.t"),
+        ("wash.color", "out.color"),
+    ],
+)
+"#,
+    )
+    .expect("graph");
+    let atelier = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_atelier"))
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .expect("atelier runs")
+    };
+    let o = atelier(&["check", "graphs/new_kinds.ron"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (target, file) in [
+        ("wash.color", "wash.exr"),
+        ("scene.color", "scene.exr"),
+        ("split.c", "split.exr"),
+        ("tensor.tensor", "tensor.exr"),
+        ("split.a", "mask.exr"),
+    ] {
+        let o = atelier(&[
+            "render",
+            "graphs/new_kinds.ron",
+            "--size",
+            "64x36",
+            "--target",
+            target,
+            "-o",
+            file,
+        ]);
+        assert!(
+            o.status.success(),
+            "{target}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let read = |f: &str| image::open(dir.join(f)).expect("exr").to_rgba32f();
+    // The template passes its first input of each output's type through, else zero.
+    assert_eq!(read("wash.exr"), read("scene.exr"));
+    assert_eq!(read("split.exr"), read("tensor.exr"));
+    assert!(read("mask.exr").pixels().all(|p| p[0] == 0.0));
+    // A name taken, or a kind that could not be written, leaves the project as it was.
+    let o = new_kind(dir, &["ink_wash"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("exists already"));
+    let o = new_kind(dir, &["Bad Name"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("lower_snake_case"));
+    assert!(!dir.join("nodes/custom/Bad Name.ron").exists());
+}
