@@ -1369,3 +1369,76 @@ fn a_hierarchy_within_the_depth_limit_places_its_leaf_through_every_level() {
         leaf.name
     );
 }
+
+/// glTF 2.0 sparse accessors: the Khronos sample SimpleSparseAccessor replaces three of its
+/// fourteen base positions (indices 8, 10, 12) with sparse values; the expected positions are
+/// the base grid with those three raised, worked out from the file's buffer by hand.
+#[test]
+fn a_sparse_accessor_gives_its_base_with_the_sparse_values_substituted() {
+    let path = common::root().join("tests/data/gltf/SimpleSparseAccessor.gltf");
+    let scene = atelier::scene::load_gltf(&path).expect("a sparse accessor loads");
+    let mesh = &scene.meshes[0];
+    let mut expected: Vec<[f32; 3]> = (0..7)
+        .map(|x| [x as f32, 0.0, 0.0])
+        .chain((0..7).map(|x| [x as f32, 1.0, 0.0]))
+        .collect();
+    expected[8] = [1.0, 2.0, 0.0];
+    expected[10] = [3.0, 3.0, 0.0];
+    expected[12] = [5.0, 4.0, 0.0];
+    let positions: Vec<[f32; 3]> = mesh.vertices.iter().map(|v| v.position).collect();
+    assert_eq!(positions, expected);
+    assert_eq!(mesh.indices.len(), 36);
+    // It renders in a style like any scene.
+    let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
+    let project = common::project();
+    let loaded = atelier::project::LoadedGraph {
+        graph: common::graph(
+            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
+        ),
+        path: common::root().join("graphs/test.ron"),
+    };
+    let request = atelier::render::RenderRequest {
+        width: 64,
+        height: 48,
+        scene: Some(path),
+        ..Default::default()
+    };
+    let r = renderer
+        .render(&project, &loaded, &request)
+        .expect("renders");
+    assert_eq!(r.image.non_finite_count(), 0);
+}
+
+/// A sparse accessor whose indices are out of order, or past the count, is refused by name.
+#[test]
+fn a_broken_sparse_accessor_is_refused_naming_the_accessor() {
+    let text =
+        std::fs::read_to_string(common::root().join("tests/data/gltf/SimpleSparseAccessor.gltf"))
+            .expect("sample");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    // Indices 8, 10, 12 become 8, 10, 10 (u16 at byte 240 of the buffer): not increasing.
+    let uri = json["buffers"][0]["uri"].as_str().expect("uri").to_string();
+    let (head, data) = uri.split_once(',').expect("data uri");
+    use base64::Engine as _;
+    let mut bytes = base64::engine::general_purpose::STANDARD
+        .decode(data)
+        .expect("base64");
+    bytes[244..246].copy_from_slice(&10u16.to_le_bytes());
+    json["buffers"][0]["uri"] = serde_json::Value::String(format!(
+        "{head},{}",
+        base64::engine::general_purpose::STANDARD.encode(&bytes)
+    ));
+    let e = atelier::scene::load_from_bytes(
+        json.to_string().as_bytes(),
+        std::path::Path::new("."),
+        "sparse.gltf",
+    )
+    .expect_err("refused");
+    let e = e.to_string();
+    assert!(
+        e.contains("sparse.gltf")
+            && e.contains("accessor 1")
+            && e.contains("sparse index 10 (entry 2)"),
+        "{e}"
+    );
+}

@@ -162,27 +162,14 @@ impl Buffers {
     }
 
     /// The bytes of an accessor, checked against its view and buffer: (bytes, stride, count).
+    /// An accessor without a view is zeros; a sparse one is its base (view or zeros) with the
+    /// sparse values written at their indices (glTF 2.0 §3.6.2.3), then densely strided.
     fn accessor<'a>(
         &'a self,
         a: &gltf::Accessor,
         file: &str,
-    ) -> Result<(&'a [u8], usize, usize), SceneError> {
+    ) -> Result<(std::borrow::Cow<'a, [u8]>, usize, usize), SceneError> {
         let what = format!("accessor {}", a.index());
-        if a.sparse().is_some() {
-            return Err(err(
-                file,
-                format!("{what}: sparse accessors are not supported"),
-            ));
-        }
-        let view = a
-            .view()
-            .ok_or_else(|| err(file, format!("{what} has no buffer view")))?;
-        let buffer = self.data.get(view.buffer().index()).ok_or_else(|| {
-            err(
-                file,
-                format!("{what}: buffer {} is missing", view.buffer().index()),
-            )
-        })?;
         let count = a.count();
         if count > MAX_ELEMENTS {
             return Err(err(
@@ -191,6 +178,46 @@ impl Buffers {
             ));
         }
         let elem = a.size();
+        let base = match a.view() {
+            Some(view) => {
+                let (bytes, stride) =
+                    self.view_bytes(&view, a.offset(), count, elem, &what, file)?;
+                if a.sparse().is_none() {
+                    return Ok((std::borrow::Cow::Borrowed(bytes), stride, count));
+                }
+                // Densely packed, so the sparse values can be written in place.
+                let mut dense = vec![0u8; count * elem];
+                for i in 0..count {
+                    dense[i * elem..(i + 1) * elem]
+                        .copy_from_slice(&bytes[i * stride..i * stride + elem]);
+                }
+                dense
+            }
+            None => vec![0u8; count * elem],
+        };
+        let mut dense = base;
+        if let Some(sparse) = a.sparse() {
+            self.apply_sparse(&sparse, &mut dense, count, elem, &what, file)?;
+        }
+        Ok((std::borrow::Cow::Owned(dense), elem, count))
+    }
+
+    /// The bytes `count` elements of `elem` bytes take at `offset` in a view: (bytes, stride).
+    fn view_bytes<'a>(
+        &'a self,
+        view: &gltf::buffer::View,
+        offset: usize,
+        count: usize,
+        elem: usize,
+        what: &str,
+        file: &str,
+    ) -> Result<(&'a [u8], usize), SceneError> {
+        let buffer = self.data.get(view.buffer().index()).ok_or_else(|| {
+            err(
+                file,
+                format!("{what}: buffer {} is missing", view.buffer().index()),
+            )
+        })?;
         let stride = view.stride().unwrap_or(elem);
         if stride < elem {
             return Err(err(
@@ -217,22 +244,87 @@ impl Buffers {
                 ),
             ));
         }
-        if a.offset()
+        if offset
             .checked_add(needed)
             .is_none_or(|end| end > view.length())
         {
             return Err(err(
                 file,
                 format!(
-                    "{what} ({count} elements of {elem} bytes at offset {}) runs past buffer view {} ({} bytes)",
-                    a.offset(),
+                    "{what} ({count} elements of {elem} bytes at offset {offset}) runs past buffer view {} ({} bytes)",
                     view.index(),
                     view.length()
                 ),
             ));
         }
-        let start = view.offset() + a.offset();
-        Ok((&buffer[start..start + needed], stride, count))
+        let start = view.offset() + offset;
+        Ok((&buffer[start..start + needed], stride))
+    }
+
+    /// Writes a sparse accessor's values over its dense elements; indices must rise strictly
+    /// and stay below the count (as the specification requires).
+    fn apply_sparse(
+        &self,
+        sparse: &gltf::accessor::sparse::Sparse,
+        dense: &mut [u8],
+        count: usize,
+        elem: usize,
+        what: &str,
+        file: &str,
+    ) -> Result<(), SceneError> {
+        use gltf::accessor::sparse::IndexType;
+        let n = sparse.count();
+        if n > count {
+            return Err(err(
+                file,
+                format!("{what}: {n} sparse values for {count} elements"),
+            ));
+        }
+        let indices = sparse.indices();
+        let index_size = match indices.index_type() {
+            IndexType::U8 => 1,
+            IndexType::U16 => 2,
+            IndexType::U32 => 4,
+        };
+        let sparse_what = format!("{what}'s sparse indices");
+        let (index_bytes, _) = self.view_bytes(
+            &indices.view(),
+            indices.offset(),
+            n,
+            index_size,
+            &sparse_what,
+            file,
+        )?;
+        let values = sparse.values();
+        let values_what = format!("{what}'s sparse values");
+        let (value_bytes, _) =
+            self.view_bytes(&values.view(), values.offset(), n, elem, &values_what, file)?;
+        let mut last = None;
+        for k in 0..n {
+            let at = k * index_size;
+            let index = match index_size {
+                1 => usize::from(index_bytes[at]),
+                2 => usize::from(u16::from_le_bytes([index_bytes[at], index_bytes[at + 1]])),
+                _ => u32::from_le_bytes([
+                    index_bytes[at],
+                    index_bytes[at + 1],
+                    index_bytes[at + 2],
+                    index_bytes[at + 3],
+                ]) as usize,
+            };
+            if index >= count || last.is_some_and(|l| index <= l) {
+                return Err(err(
+                    file,
+                    format!(
+                        "{what}: sparse index {index} (entry {k}) is out of order or not below the count {count}"
+                    ),
+                ));
+            }
+            last = Some(index);
+            dense[index * elem..(index + 1) * elem]
+                .copy_from_slice(&value_bytes[k * elem..(k + 1) * elem]);
+        }
+        Ok(())
     }
 
     /// A float accessor of one of the dimensions `dims`, each element widened to 4 values
