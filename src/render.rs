@@ -227,6 +227,8 @@ pub struct Renderer {
     images: HashMap<ImageKey, (Option<SystemTime>, TargetImage)>,
     /// The pass cache's memory budget in bytes (`None`: no pass cache).
     pass_cache: Option<u64>,
+    /// The glTF animation that plays, by index or name (`None`: the first).
+    animation: Option<String>,
 }
 
 /// The pass cache's default budget: plans whose targets fit it each keep their own texture.
@@ -341,6 +343,7 @@ impl Renderer {
             scene_uploads: 0,
             scenes: HashMap::new(),
             art_overrides: HashMap::new(),
+            animation: None,
             art_generation: 0,
             images: HashMap::new(),
             pass_cache: None,
@@ -356,6 +359,24 @@ impl Renderer {
     pub fn set_pass_cache(&mut self, budget: Option<u64>) {
         self.pass_cache = budget;
         self.executor.set_pass_cache(budget.is_some());
+    }
+
+    /// Chooses the glTF animation that plays, by index or name (`None`: the first). A name the
+    /// scene does not have fails its render, listing the clips it has.
+    pub fn set_animation(&mut self, clip: Option<String>) {
+        self.animation = clip;
+    }
+
+    /// The animations of a scene this renderer has loaded (names; empty ones unnamed) and
+    /// the one that plays.
+    pub fn scene_clips(&self, path: &Path) -> Option<(Vec<String>, usize)> {
+        self.scenes.get(path).map(|c| {
+            let rig = &c.base.rig;
+            (
+                rig.animations.iter().map(|a| a.name.clone()).collect(),
+                c.applied.rig.clip,
+            )
+        })
     }
 
     /// Drops uploaded scenes and images so the next render reads them from disk again
@@ -595,6 +616,18 @@ impl Renderer {
                 }
             }
             if let Some(cached) = self.scenes.get_mut(&path) {
+                let clip = match &self.animation {
+                    Some(choice) => cached.base.rig.find_clip(choice).map_err(|why| {
+                        RenderError::Scene(scene::SceneError {
+                            file: path.display().to_string(),
+                            what: format!("animation: {why}"),
+                        })
+                    })?,
+                    None => 0,
+                };
+                cached.gpu.set_clip(clip);
+                cached.base.rig.clip = clip;
+                cached.applied.rig.clip = clip;
                 let animated = cached.gpu.pose(&self.ctx, request.time, cached.camera);
                 cached.gpu.camera = request.camera.unwrap_or(animated);
             }

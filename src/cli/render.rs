@@ -37,6 +37,9 @@ pub struct RenderArgs {
     /// (out_####.png). Frames depend only on their number, so a farm can split the range.
     #[arg(long, value_parser = FrameRange::parse)]
     frames: Option<FrameRange>,
+    /// The glTF animation that plays, by index or name (default: the first).
+    #[arg(long)]
+    animation: Option<String>,
     /// Frames per second of --frames.
     #[arg(long, default_value_t = 24.0, value_parser = parse_fps)]
     fps: f32,
@@ -87,6 +90,7 @@ pub(super) fn run(project: Option<&Path>, args: &RenderArgs) -> anyhow::Result<E
         ..Default::default()
     };
     let mut renderer = Renderer::new_headless()?;
+    renderer.set_animation(args.animation.clone());
     // Compile before anything is written so that graph errors leave no output behind.
     renderer
         .compile(&project, &loaded, &request)

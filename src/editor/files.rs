@@ -180,6 +180,8 @@ impl EditorApp {
         match LiveProject::open(&root, path, self.session.scene.clone()) {
             Ok((session, loaded)) => {
                 self.doc = Document::new(loaded);
+                // Another scene may not have the clip that played.
+                self.renderer.set_animation(None);
                 self.session = session;
                 self.open_art();
                 self.canvas = Canvas::default();

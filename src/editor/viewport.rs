@@ -163,6 +163,7 @@ impl EditorApp {
 
     pub(super) fn viewport_ui(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
         let mut actions = self.view_controls(ui);
+        actions.extend(self.clip_menu(ui));
         let duration = self.scene_duration();
         if duration > 0.0 && self.panels.timeline.ui(ui, duration) {
             actions.push(Action::Rerender);
@@ -340,6 +341,32 @@ impl EditorApp {
             actions.push(Action::Rerender);
         }
         actions
+    }
+
+    /// Which of the scene's animations plays, when it has more than one.
+    fn clip_menu(&mut self, ui: &mut egui::Ui) -> Option<Action> {
+        let (clips, playing) = self
+            .scene_path()
+            .and_then(|p| self.renderer.scene_clips(&p))?;
+        if clips.len() < 2 {
+            return None;
+        }
+        let name = |i: usize| match clips.get(i).map(String::as_str) {
+            Some("") | None => format!("animation {i}"),
+            Some(n) => n.to_string(),
+        };
+        let mut chosen = playing;
+        egui::ComboBox::from_label("clip")
+            .selected_text(name(playing))
+            .show_ui(ui, |ui| {
+                for i in 0..clips.len() {
+                    ui.selectable_value(&mut chosen, i, name(i));
+                }
+            });
+        (chosen != playing).then(|| {
+            self.renderer.set_animation(Some(chosen.to_string()));
+            Action::Rerender
+        })
     }
 
     /// The zoom (fit, 1:1, the factor), pin a snapshot, compare with a target, end compare.

@@ -74,6 +74,8 @@ pub struct Animation {
 pub struct Rig {
     pub nodes: Vec<Node>,
     pub animations: Vec<Animation>,
+    /// The animation that plays (an index into `animations`; the first by default).
+    pub clip: usize,
 }
 
 impl Channel {
@@ -187,16 +189,52 @@ impl WeightChannel {
 }
 
 impl Rig {
+    /// The animation that plays: the chosen clip (none when the file has no animation).
+    fn playing(&self) -> impl Iterator<Item = &Animation> {
+        self.animations.get(self.clip).into_iter()
+    }
+
+    /// The clip `choice` names: an index (`0`, `1`, …) or an animation's name; the error lists
+    /// the clips there are.
+    pub fn find_clip(&self, choice: &str) -> Result<usize, String> {
+        let choice = choice.trim();
+        let by_name = self.animations.iter().position(|a| a.name == choice);
+        let by_index = choice
+            .parse::<usize>()
+            .ok()
+            .filter(|i| *i < self.animations.len());
+        by_name.or(by_index).ok_or_else(|| {
+            let clips: Vec<String> = self
+                .animations
+                .iter()
+                .enumerate()
+                .map(|(i, a)| {
+                    if a.name.is_empty() {
+                        format!("{i} (unnamed)")
+                    } else {
+                        format!("{i} `{}`", a.name)
+                    }
+                })
+                .collect();
+            if clips.is_empty() {
+                format!("no animation `{choice}`: the scene has none")
+            } else {
+                format!(
+                    "no animation `{choice}`; the scene has {}",
+                    clips.join(", ")
+                )
+            }
+        })
+    }
+
     pub fn is_animated(&self) -> bool {
-        self.animations
-            .iter()
+        self.playing()
             .any(|a| !a.channels.is_empty() || !a.weights.is_empty())
     }
 
-    /// The time of the last key over all animations (seconds).
+    /// The time of the playing clip's last key (seconds).
     pub fn duration(&self) -> f32 {
-        self.animations
-            .iter()
+        self.playing()
             .flat_map(|a| {
                 a.channels.iter().map(Channel::end).chain(
                     a.weights
@@ -228,19 +266,18 @@ impl Rig {
     /// channel keep their mesh's default weights).
     pub fn weights(&self, time: f32) -> std::collections::HashMap<usize, Vec<f32>> {
         let time = if time.is_finite() { time } else { 0.0 };
-        self.animations
-            .iter()
+        self.playing()
             .flat_map(|a| &a.weights)
             .map(|w| (w.gltf_node, w.sample(time)))
             .collect()
     }
 
-    /// The world matrix of every node instance at `time` (seconds), all animations playing
-    /// together (a later channel on the same property wins).
+    /// The world matrix of every node instance at `time` (seconds) in the playing clip (a
+    /// later channel on the same property wins).
     pub fn pose(&self, time: f32) -> Vec<Mat4> {
         let time = if time.is_finite() { time } else { 0.0 };
         let mut trs: Vec<Option<(Vec3, Quat, Vec3)>> = vec![None; self.nodes.len()];
-        for channel in self.animations.iter().flat_map(|a| &a.channels) {
+        for channel in self.playing().flat_map(|a| &a.channels) {
             let value = channel.sample(time);
             for (i, node) in self.nodes.iter().enumerate() {
                 if node.gltf_index != channel.gltf_node {

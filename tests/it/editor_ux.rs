@@ -886,3 +886,45 @@ fn new_kind_writes_a_kind_that_loads_at_once_and_places_a_node_of_it() {
     h.run_steps(2);
     h.get_by_label_contains("glaze_tint.ron exists already");
 }
+
+#[test]
+fn the_timeline_offers_the_scenes_clips_and_plays_the_one_chosen() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/scenes/still_life_animated.gltf"),
+    )
+    .expect("scene");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let first = json["animations"][0].clone();
+    let channel = first["channels"][0].clone();
+    let sampler = first["samplers"][channel["sampler"].as_u64().expect("sampler") as usize].clone();
+    json["animations"]
+        .as_array_mut()
+        .expect("animations")
+        .push(serde_json::json!({
+            "name": "only_bounce",
+            "channels": [{"sampler": 0, "target": channel["target"].clone()}],
+            "samplers": [sampler],
+        }));
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = dir.path().join("two_clips.gltf");
+    std::fs::write(&scene, json.to_string()).expect("written");
+    let mut o = crate::editor::options("graphs/soft_glow.ron", dir.path());
+    o.scene = Some(scene);
+    let mut h = crate::editor::editor(o);
+    h.run_steps(3);
+    h.state_mut().timeline_mut().set_frame(18);
+    h.state_mut()
+        .canvas_action(CanvasAction::Focus("blur".to_string()));
+    h.run_steps(4);
+    let motion = h.state().viewport_image().expect("picture");
+    h.query_all_by_label("clip")
+        .find(|n| n.accesskit_node().role() == egui::accesskit::Role::ComboBox)
+        .expect("the clip menu")
+        .click();
+    h.run();
+    h.get_by_label("only_bounce").click();
+    h.run_steps(4);
+    let bounce = h.state().viewport_image().expect("picture");
+    assert_ne!(motion, bounce, "the chosen clip poses the scene");
+}

@@ -1442,3 +1442,65 @@ fn a_broken_sparse_accessor_is_refused_naming_the_accessor() {
         "{e}"
     );
 }
+
+/// A scene with two clips: the still life's motion, and `only_bounce` (its first channel
+/// alone). The clip that plays is chosen by index or name; the first plays by default.
+#[test]
+fn the_animation_that_plays_is_chosen_by_index_or_name_and_defaults_to_the_first() {
+    let text =
+        std::fs::read_to_string(common::root().join("assets/scenes/still_life_animated.gltf"))
+            .expect("scene");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let first = json["animations"][0].clone();
+    let channel = first["channels"][0].clone();
+    let sampler = first["samplers"][channel["sampler"].as_u64().expect("sampler") as usize].clone();
+    json["animations"]
+        .as_array_mut()
+        .expect("animations")
+        .push(serde_json::json!({
+            "name": "only_bounce",
+            "channels": [{"sampler": 0, "target": channel["target"].clone()}],
+            "samplers": [sampler],
+        }));
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("two_clips.gltf");
+    std::fs::write(&path, json.to_string()).expect("written");
+    let project = common::project();
+    let loaded = atelier::project::LoadedGraph {
+        graph: common::graph(
+            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
+        ),
+        path: common::root().join("graphs/test.ron"),
+    };
+    let request = atelier::render::RenderRequest {
+        width: 64,
+        height: 48,
+        scene: Some(path.clone()),
+        time: 0.75,
+        ..Default::default()
+    };
+    let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
+    let mut picture = |clip: Option<&str>| {
+        renderer.set_animation(clip.map(str::to_string));
+        renderer
+            .render(&project, &loaded, &request)
+            .map(|r| r.image.data.clone())
+    };
+    let default = picture(None).expect("renders");
+    let motion = picture(Some("still_life_motion")).expect("by name");
+    let bounce = picture(Some("only_bounce")).expect("by name");
+    let second = picture(Some("1")).expect("by index");
+    assert_eq!(default, motion, "the first clip plays by default");
+    assert_eq!(bounce, second, "index 1 is `only_bounce`");
+    assert_ne!(motion, bounce, "the clips pose the scene differently");
+    let e = picture(Some("walk")).expect_err("no such clip").to_string();
+    assert!(
+        e.contains("two_clips.gltf")
+            && e.contains(
+                "no animation `walk`; the scene has 0 `still_life_motion`, 1 `only_bounce`"
+            ),
+        "{e}"
+    );
+    // Back to the first: the pose of the other clip does not linger.
+    assert_eq!(picture(Some("0")).expect("by index"), motion);
+}

@@ -185,6 +185,7 @@ fn import_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene, SceneE
     let rig = Rig {
         nodes: placed.rig_nodes,
         animations: animation::read_animations(doc, &buffers, file, &mut warnings)?,
+        clip: 0,
     };
     let (min, max) = bounds(&rig, &placed.meshes, file)?;
     let (camera, camera_from_file) = match placed.camera {
@@ -213,19 +214,27 @@ fn import_bytes(bytes: &[u8], folder: &Path, file: &str) -> Result<Scene, SceneE
     })
 }
 
-/// Bounds of the drawn meshes over the whole animation (the shadow map and the framing camera
-/// cover every frame), sampled at the keys' span in 32 steps.
+/// Bounds of the drawn meshes over every clip of the animation (the shadow map and the
+/// framing camera cover every frame of whichever clip plays), each sampled at its keys' span
+/// in 32 steps.
 fn bounds(rig: &Rig, meshes: &[Mesh], file: &str) -> Result<(Vec3, Vec3), SceneError> {
-    let times: Vec<f32> = if rig.is_animated() {
-        let duration = rig.duration();
-        (0..=32).map(|k| duration * k as f32 / 32.0).collect()
-    } else {
-        vec![0.0]
-    };
+    let mut poses = Vec::new();
+    for clip in 0..rig.animations.len().max(1) {
+        let rig = Rig {
+            clip,
+            ..rig.clone()
+        };
+        let times: Vec<f32> = if rig.is_animated() {
+            let duration = rig.duration();
+            (0..=32).map(|k| duration * k as f32 / 32.0).collect()
+        } else {
+            vec![0.0]
+        };
+        poses.extend(times.into_iter().map(|t| rig.mesh_worlds(meshes, t)));
+    }
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
-    for t in times {
-        let worlds = rig.mesh_worlds(meshes, t);
+    for worlds in poses {
         for (m, world) in meshes.iter().zip(worlds).filter(|(m, _)| m.proxy.is_none()) {
             for v in &m.vertices {
                 let p = world.transform_point3(Vec3::from(v.position));

@@ -258,6 +258,16 @@ impl SceneGpu {
         true
     }
 
+    /// Chooses the animation that plays (an index into the file's animations).
+    pub fn set_clip(&mut self, clip: usize) {
+        if self.rig.clip != clip {
+            self.rig.clip = clip;
+            // Posed again at the next render, even at the same time and even when the new
+            // clip moves nothing (its rest pose replaces the old clip's).
+            self.posed_at = Some(f32::NAN);
+        }
+    }
+
     /// Whether the scene has glTF animations.
     pub fn is_animated(&self) -> bool {
         self.rig.is_animated()
@@ -277,7 +287,7 @@ impl SceneGpu {
         time: f32,
         rest: crate::scene::Camera,
     ) -> crate::scene::Camera {
-        if !self.rig.is_animated() {
+        if !self.rig.is_animated() && self.posed_at.is_none() {
             return rest;
         }
         let world = self.rig.pose(time);
