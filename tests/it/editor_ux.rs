@@ -889,26 +889,8 @@ fn new_kind_writes_a_kind_that_loads_at_once_and_places_a_node_of_it() {
 
 #[test]
 fn the_timeline_offers_the_scenes_clips_and_plays_the_one_chosen() {
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("assets/scenes/still_life_animated.gltf"),
-    )
-    .expect("scene");
-    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
-    let first = json["animations"][0].clone();
-    let channel = first["channels"][0].clone();
-    let sampler = first["samplers"][channel["sampler"].as_u64().expect("sampler") as usize].clone();
-    json["animations"]
-        .as_array_mut()
-        .expect("animations")
-        .push(serde_json::json!({
-            "name": "only_bounce",
-            "channels": [{"sampler": 0, "target": channel["target"].clone()}],
-            "samplers": [sampler],
-        }));
     let dir = tempfile::tempdir().expect("temp dir");
-    let scene = dir.path().join("two_clips.gltf");
-    std::fs::write(&scene, json.to_string()).expect("written");
+    let scene = crate::common::two_clip_scene(dir.path());
     let mut o = crate::editor::options("graphs/soft_glow.ron", dir.path());
     o.scene = Some(scene);
     let mut h = crate::editor::editor(o);

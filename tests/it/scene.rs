@@ -1447,24 +1447,8 @@ fn a_broken_sparse_accessor_is_refused_naming_the_accessor() {
 /// alone). The clip that plays is chosen by index or name; the first plays by default.
 #[test]
 fn the_animation_that_plays_is_chosen_by_index_or_name_and_defaults_to_the_first() {
-    let text =
-        std::fs::read_to_string(common::root().join("assets/scenes/still_life_animated.gltf"))
-            .expect("scene");
-    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
-    let first = json["animations"][0].clone();
-    let channel = first["channels"][0].clone();
-    let sampler = first["samplers"][channel["sampler"].as_u64().expect("sampler") as usize].clone();
-    json["animations"]
-        .as_array_mut()
-        .expect("animations")
-        .push(serde_json::json!({
-            "name": "only_bounce",
-            "channels": [{"sampler": 0, "target": channel["target"].clone()}],
-            "samplers": [sampler],
-        }));
     let dir = tempfile::tempdir().expect("temp dir");
-    let path = dir.path().join("two_clips.gltf");
-    std::fs::write(&path, json.to_string()).expect("written");
+    let path = common::two_clip_scene(dir.path());
     let project = common::project();
     let loaded = atelier::project::LoadedGraph {
         graph: common::graph(

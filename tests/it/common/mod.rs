@@ -92,3 +92,25 @@ pub fn render_study(
         .collect();
     (images, std::mem::take(&mut renderer.warnings))
 }
+
+/// The animated still life with a second clip, `only_bounce` (the first clip's first channel
+/// alone), written into `dir`: a scene whose clips pose it differently.
+pub fn two_clip_scene(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("assets/scenes/still_life_animated.gltf"))
+        .expect("scene");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let first = json["animations"][0].clone();
+    let channel = first["channels"][0].clone();
+    let sampler = first["samplers"][channel["sampler"].as_u64().expect("sampler") as usize].clone();
+    json["animations"]
+        .as_array_mut()
+        .expect("animations")
+        .push(serde_json::json!({
+            "name": "only_bounce",
+            "channels": [{"sampler": 0, "target": channel["target"].clone()}],
+            "samplers": [sampler],
+        }));
+    let path = dir.join("two_clips.gltf");
+    std::fs::write(&path, json.to_string()).expect("written");
+    path
+}
