@@ -205,6 +205,9 @@ pub struct Light {
     /// World position (point, spot) and the direction the light points (directional, spot).
     pub position: Vec3,
     pub direction: Vec3,
+    /// The node instance it hangs from (an index into the rig's nodes): an animation of the
+    /// node moves it.
+    pub node: Option<usize>,
 }
 
 /// Lights the scene pass evaluates; more are ignored with a warning.

@@ -1488,3 +1488,93 @@ fn the_animation_that_plays_is_chosen_by_index_or_name_and_defaults_to_the_first
     // Back to the first: the pose of the other clip does not linger.
     assert_eq!(picture(Some("0")).expect("by index"), motion);
 }
+
+/// KHR_lights_punctual lights move with their nodes: a point light on a node that the clip
+/// translates (nothing else moves) lights the still life differently at two times, and a
+/// light whose node does not move lights it the same.
+#[test]
+fn a_light_moves_with_its_animated_node() {
+    let text =
+        std::fs::read_to_string(common::root().join("assets/scenes/still_life_animated.gltf"))
+            .expect("scene");
+    let make = |animated: bool| {
+        let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
+        let lamp = json["nodes"].as_array().expect("nodes").len();
+        json["nodes"]
+            .as_array_mut()
+            .expect("nodes")
+            .push(serde_json::json!({
+                "name": "lamp",
+                "translation": [0.0, 1.5, 1.0],
+                "extensions": {"KHR_lights_punctual": {"light": 0}},
+            }));
+        json["scenes"][0]["nodes"]
+            .as_array_mut()
+            .expect("roots")
+            .push(serde_json::json!(lamp));
+        json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+        json["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [
+            {"type": "point", "color": [1.0, 0.9, 0.8], "intensity": 30.0}
+        ]}});
+        // The clip keeps one channel: the first (the bounce's translation keys), on the lamp.
+        let anim = &mut json["animations"][0];
+        let first = anim["channels"][0].clone();
+        let mut channel = first.clone();
+        channel["target"]["node"] = serde_json::json!(lamp);
+        anim["channels"] = if animated {
+            serde_json::json!([channel])
+        } else {
+            serde_json::json!([])
+        };
+        json.to_string()
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = common::project();
+    let loaded = atelier::project::LoadedGraph {
+        graph: common::graph(
+            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
+        ),
+        path: common::root().join("graphs/test.ron"),
+    };
+    let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
+    let mut at = |name: &str, text: &str, time: f32| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).expect("written");
+        let request = atelier::render::RenderRequest {
+            width: 64,
+            height: 48,
+            scene: Some(path),
+            time,
+            ..Default::default()
+        };
+        let image = renderer
+            .render(&project, &loaded, &request)
+            .expect("renders")
+            .image;
+        assert_eq!(image.non_finite_count(), 0);
+        image.data
+    };
+    let moving = make(true);
+    let still = make(false);
+    let mean_difference = |a: &[f32], b: &[f32]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| f64::from((x - y).abs()))
+            .sum::<f64>()
+            / a.len() as f64
+    };
+    let (m0, m1) = (
+        at("moving.gltf", &moving, 0.0),
+        at("moving.gltf", &moving, 0.5),
+    );
+    let (s0, s1) = (at("still.gltf", &still, 0.0), at("still.gltf", &still, 0.5));
+    assert_eq!(
+        s0, s1,
+        "a light whose node does not move lights the scene the same"
+    );
+    let moved = mean_difference(&m0, &m1);
+    assert!(
+        moved > 1e-3,
+        "the animated light did not change the lighting ({moved})"
+    );
+}

@@ -211,9 +211,9 @@ impl Walk<'_> {
             placed.camera_node = Some(instance);
         }
         if let Some(light) = node.light() {
-            placed
-                .lights
-                .push(light_at(&light, world, self.file, warnings)?);
+            let mut light = light_at(&light, world, self.file, warnings)?;
+            light.node = Some(instance);
+            placed.lights.push(light);
         }
         let proxy = proxy(node, warnings);
         if let Some(mesh) = node.mesh() {
@@ -411,6 +411,7 @@ fn light_at(
         range: light.range().filter(|r| r.is_finite() && *r > 0.0),
         position,
         direction,
+        node: None,
     })
 }
 

@@ -312,6 +312,16 @@ impl SceneGpu {
                 ctx.queue
                     .write_buffer(&mesh.uniform, 0, bytemuck::cast_slice(&matrices));
             }
+            // KHR lights move with their nodes: the light looks down the node's -Z.
+            for light in &mut self.lights {
+                if let Some(m) = light.node.and_then(|n| world.get(n)) {
+                    light.position = m.transform_point3(glam::Vec3::ZERO);
+                    light.direction = m
+                        .transform_vector3(glam::Vec3::NEG_Z)
+                        .try_normalize()
+                        .unwrap_or(glam::Vec3::NEG_Z);
+                }
+            }
             self.posed_at = Some(time);
             self.generation += 1;
         }
