@@ -61,21 +61,26 @@ pub struct Mesh {
     pub morph: Option<ControlMorph>,
 }
 
-/// Per-vertex control values animated through glTF morph targets: each target holds offsets
-/// of the `_CTRL_*` attributes, and the control of a vertex is its own value plus the sum of
-/// weight × offset over the targets (glTF 2.0 §3.7.2.2).
+/// glTF morph targets (glTF 2.0 §3.7.2.2): each target holds per-vertex offsets of the
+/// `_CTRL_*` attributes (keyframed control values), of `POSITION` and of `NORMAL`; a vertex is
+/// its own value plus the sum of weight × offset over the targets, its normal renormalized.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControlMorph {
     /// Per target, per control map, one offset per vertex (`None`: the target leaves it).
     pub targets: Vec<[Option<Vec<[f32; 4]>>; 4]>,
+    /// Per target, position offsets (mesh space), one per vertex, if the target moves them.
+    pub positions: Vec<Option<Vec<[f32; 4]>>>,
+    /// Per target, normal offsets, one per vertex, if the target turns them.
+    pub normals: Vec<Option<Vec<[f32; 4]>>>,
     /// The weights when no animation drives them.
     pub default_weights: Vec<f32>,
 }
 
 impl ControlMorph {
-    /// The vertices with their controls morphed by `weights` (missing weights: 0).
+    /// The vertices morphed by `weights` (missing weights: 0).
     pub fn apply(&self, vertices: &[Vertex], weights: &[f32]) -> Vec<Vertex> {
         let mut out = vertices.to_vec();
+        let mut turned = false;
         for (t, target) in self.targets.iter().enumerate() {
             let w = weights.get(t).copied().unwrap_or(0.0);
             if w == 0.0 || !w.is_finite() {
@@ -90,6 +95,27 @@ impl ControlMorph {
                         *value += w * offset;
                     }
                 }
+            }
+            if let Some(Some(offsets)) = self.positions.get(t) {
+                for (v, d) in out.iter_mut().zip(offsets) {
+                    for (p, o) in v.position.iter_mut().zip(d) {
+                        *p += w * o;
+                    }
+                }
+            }
+            if let Some(Some(offsets)) = self.normals.get(t) {
+                turned = true;
+                for (v, d) in out.iter_mut().zip(offsets) {
+                    for (n, o) in v.normal.iter_mut().zip(d) {
+                        *n += w * o;
+                    }
+                }
+            }
+        }
+        if turned {
+            for v in &mut out {
+                let n = glam::Vec3::from(v.normal);
+                v.normal = n.try_normalize().unwrap_or(glam::Vec3::Y).to_array();
             }
         }
         out

@@ -1578,3 +1578,90 @@ fn a_light_moves_with_its_animated_node() {
         "the animated light did not change the lighting ({moved})"
     );
 }
+
+/// POSITION morph targets (the Khronos sample SimpleMorph, CC0): the targets' offsets are the
+/// file's floats, decoded here from its buffer by hand; a vertex is its base plus the
+/// weighted offsets; the weights animation deforms the triangle on screen.
+#[test]
+fn position_morph_targets_deform_the_mesh_by_their_weights() {
+    let path = common::root().join("tests/data/gltf/SimpleMorph.gltf");
+    let text = std::fs::read_to_string(&path).expect("sample");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    use base64::Engine as _;
+    let uri = json["buffers"][0]["uri"].as_str().expect("uri");
+    let buffer = base64::engine::general_purpose::STANDARD
+        .decode(uri.split_once(',').expect("data uri").1)
+        .expect("base64");
+    let vec3s = |accessor: usize| -> Vec<[f32; 3]> {
+        let a = &json["accessors"][accessor];
+        let view = &json["bufferViews"][a["bufferView"].as_u64().expect("view") as usize];
+        let start = (view["byteOffset"].as_u64().unwrap_or(0)
+            + a["byteOffset"].as_u64().unwrap_or(0)) as usize;
+        let stride = view["byteStride"].as_u64().unwrap_or(12) as usize;
+        (0..a["count"].as_u64().expect("count") as usize)
+            .map(|i| {
+                let f = |k: usize| {
+                    let at = start + i * stride + 4 * k;
+                    f32::from_le_bytes([buffer[at], buffer[at + 1], buffer[at + 2], buffer[at + 3]])
+                };
+                [f(0), f(1), f(2)]
+            })
+            .collect()
+    };
+    let base = vec3s(1);
+    let (t0, t1) = (vec3s(2), vec3s(3));
+    let scene = atelier::scene::load_gltf(&path).expect("loads");
+    assert!(
+        scene.warnings.iter().all(|w| !w.contains("morph")),
+        "{:?}",
+        scene.warnings
+    );
+    let mesh = &scene.meshes[0];
+    let morph = mesh.morph.as_ref().expect("the targets are read");
+    let widen = |v: &[[f32; 3]]| {
+        v.iter()
+            .map(|p| [p[0], p[1], p[2], 0.0])
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(morph.positions, vec![Some(widen(&t0)), Some(widen(&t1))]);
+    assert_eq!(morph.default_weights, vec![0.5, 0.5]);
+    let blended = morph.apply(&mesh.vertices, &[1.0, 0.25]);
+    for (i, v) in blended.iter().enumerate() {
+        for k in 0..3 {
+            let want = f64::from(base[i][k]) + f64::from(t0[i][k]) + 0.25 * f64::from(t1[i][k]);
+            assert!(
+                (f64::from(v.position[k]) - want).abs() < 1e-6,
+                "vertex {i}: {:?}, expected component {k} = {want}",
+                v.position
+            );
+        }
+    }
+    // The weights animation moves the triangle: different pictures at two times.
+    let project = common::project();
+    let loaded = atelier::project::LoadedGraph {
+        graph: common::graph(
+            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
+        ),
+        path: common::root().join("graphs/test.ron"),
+    };
+    let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
+    let mut at = |time: f32| {
+        let request = atelier::render::RenderRequest {
+            width: 64,
+            height: 48,
+            scene: Some(path.clone()),
+            time,
+            ..Default::default()
+        };
+        renderer
+            .render(&project, &loaded, &request)
+            .expect("renders")
+            .image
+            .data
+    };
+    assert_ne!(
+        at(0.0),
+        at(2.0),
+        "the morph weights did not change the picture"
+    );
+}

@@ -1,5 +1,5 @@
 //! Triangle primitives: positions, normals, UVs and the control attributes as vertices, their
-//! indices, and the morph targets of the control attributes.
+//! indices, and the morph targets of the control attributes, positions and normals.
 
 use super::buffers::Buffers;
 use super::{SceneError, err};
@@ -187,9 +187,9 @@ fn vertices(attributes: Attributes, indices: &[u32]) -> Vec<Vertex> {
         .collect()
 }
 
-/// The morph targets of a primitive's control attributes (keyframed control values). Targets
-/// of positions or normals are not applied (a warning says so): the scene pass draws rigid
-/// meshes.
+/// The morph targets of a primitive: its control attributes (keyframed control values), its
+/// positions and its normals. TANGENT targets are ignored with a warning (the scene pass
+/// uses no tangents).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn read_control_morph(
     doc: &gltf::Document,
@@ -205,8 +205,10 @@ pub(super) fn read_control_morph(
         return Ok(None);
     };
     let mut out = Vec::new();
-    let mut any_control = false;
-    let mut geometry = false;
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut any = false;
+    let mut tangents = false;
     for (t, target) in list.iter().enumerate() {
         let mut maps: [Option<Vec<[f32; 4]>>; 4] = Default::default();
         for (k, attr) in CONTROL_ATTRIBUTES.iter().enumerate() {
@@ -215,19 +217,27 @@ pub(super) fn read_control_morph(
             };
             let at = |e: &str| format!("{what}: morph target {t}: {attr}{e}");
             maps[k] = Some(morph_values(doc, buffers, index, vertices, file, &at)?);
-            any_control = true;
+            any = true;
         }
-        geometry |= ["POSITION", "NORMAL", "TANGENT"]
-            .iter()
-            .any(|a| target.get(*a).is_some());
+        let mut geometry = |attr: &str| -> Result<Option<Vec<[f32; 4]>>, SceneError> {
+            let Some(index) = target.get(attr) else {
+                return Ok(None);
+            };
+            let at = |e: &str| format!("{what}: morph target {t}: {attr}{e}");
+            any = true;
+            morph_values(doc, buffers, index, vertices, file, &at).map(Some)
+        };
+        positions.push(geometry("POSITION")?);
+        normals.push(geometry("NORMAL")?);
+        tangents |= target.get("TANGENT").is_some();
         out.push(maps);
     }
-    if geometry {
+    if tangents {
         warnings.push(format!(
-            "{what}: morph targets of POSITION / NORMAL / TANGENT are not applied (the mesh is drawn undeformed)"
+            "{what}: morph targets of TANGENT are ignored (the scene pass uses no tangents)"
         ));
     }
-    if !any_control {
+    if !any {
         return Ok(None);
     }
     let mut default_weights: Vec<f32> = weights
@@ -237,6 +247,8 @@ pub(super) fn read_control_morph(
     default_weights.resize(out.len(), 0.0);
     Ok(Some(ControlMorph {
         targets: out,
+        positions,
+        normals,
         default_weights,
     }))
 }
