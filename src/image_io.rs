@@ -40,50 +40,37 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
-/// 8-bit RGBA of a target: colour is encoded to sRGB; data (depth, controls, masks, vectors)
-/// is written as is, clamped to [0, 1], and opaque, since its fourth channel is not coverage
-/// (EXR keeps every channel unchanged).
+/// One sample of a target as written to an integer image, in [0, 1]: colour is encoded to
+/// sRGB; data (depth, controls, masks, vectors) is written as is, clamped to [0, 1], and
+/// opaque, since its fourth channel is not coverage (EXR keeps every channel unchanged).
+fn encoded(v: f32, channel: usize, ty: SocketType) -> f32 {
+    if ty != SocketType::Color && channel == 3 {
+        1.0
+    } else if ty == SocketType::Color && channel < 3 {
+        linear_to_srgb(v)
+    } else if v.is_finite() {
+        v.clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+/// 8-bit RGBA of a target, by the rules of [`encoded`].
 pub fn to_rgba8(image: &TargetImage, ty: SocketType) -> Vec<u8> {
     image
         .data
         .chunks_exact(4)
-        .flat_map(|p| {
-            let enc = |v: f32, i: usize| -> u8 {
-                let v = if ty != SocketType::Color && i == 3 {
-                    1.0
-                } else if ty == SocketType::Color && i < 3 {
-                    linear_to_srgb(v)
-                } else if v.is_finite() {
-                    v.clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (v * 255.0 + 0.5) as u8
-            };
-            [enc(p[0], 0), enc(p[1], 1), enc(p[2], 2), enc(p[3], 3)]
-        })
+        .flat_map(|p| (0..4).map(move |i| (encoded(p[i], i, ty) * 255.0 + 0.5) as u8))
         .collect()
 }
 
-/// 16-bit RGBA of a target, by the rules of [`to_rgba8`], as the PNG's big-endian samples.
+/// 16-bit RGBA of a target, by the rules of [`encoded`], as the PNG's big-endian samples.
 pub fn to_rgba16_be(image: &TargetImage, ty: SocketType) -> Vec<u8> {
     image
         .data
         .chunks_exact(4)
         .flat_map(|p| {
-            (0..4).flat_map(move |i| {
-                let v = p[i];
-                let v = if ty != SocketType::Color && i == 3 {
-                    1.0
-                } else if ty == SocketType::Color && i < 3 {
-                    linear_to_srgb(v)
-                } else if v.is_finite() {
-                    v.clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                ((v * 65535.0 + 0.5) as u16).to_be_bytes()
-            })
+            (0..4).flat_map(move |i| ((encoded(p[i], i, ty) * 65535.0 + 0.5) as u16).to_be_bytes())
         })
         .collect()
 }

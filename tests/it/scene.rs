@@ -1391,12 +1391,7 @@ fn a_sparse_accessor_gives_its_base_with_the_sparse_values_substituted() {
     // It renders in a style like any scene.
     let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
     let project = common::project();
-    let loaded = atelier::project::LoadedGraph {
-        graph: common::graph(
-            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
-        ),
-        path: common::root().join("graphs/test.ron"),
-    };
+    let loaded = common::scene_colour_graph();
     let request = atelier::render::RenderRequest {
         width: 64,
         height: 48,
@@ -1450,12 +1445,7 @@ fn the_animation_that_plays_is_chosen_by_index_or_name_and_defaults_to_the_first
     let dir = tempfile::tempdir().expect("temp dir");
     let path = common::two_clip_scene(dir.path());
     let project = common::project();
-    let loaded = atelier::project::LoadedGraph {
-        graph: common::graph(
-            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
-        ),
-        path: common::root().join("graphs/test.ron"),
-    };
+    let loaded = common::scene_colour_graph();
     let request = atelier::render::RenderRequest {
         width: 64,
         height: 48,
@@ -1530,12 +1520,7 @@ fn a_light_moves_with_its_animated_node() {
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let project = common::project();
-    let loaded = atelier::project::LoadedGraph {
-        graph: common::graph(
-            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
-        ),
-        path: common::root().join("graphs/test.ron"),
-    };
+    let loaded = common::scene_colour_graph();
     let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
     let mut at = |name: &str, text: &str, time: f32| {
         let path = dir.path().join(name);
@@ -1638,12 +1623,7 @@ fn position_morph_targets_deform_the_mesh_by_their_weights() {
     }
     // The weights animation moves the triangle: different pictures at two times.
     let project = common::project();
-    let loaded = atelier::project::LoadedGraph {
-        graph: common::graph(
-            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
-        ),
-        path: common::root().join("graphs/test.ron"),
-    };
+    let loaded = common::scene_colour_graph();
     let mut renderer = atelier::render::Renderer::new_headless().expect("renderer");
     let mut at = |time: f32| {
         let request = atelier::render::RenderRequest {

@@ -114,3 +114,14 @@ pub fn two_clip_scene(dir: &Path) -> PathBuf {
     std::fs::write(&path, json.to_string()).expect("written");
     path
 }
+
+/// The scene's colour straight to the output (a graph file in the project's `graphs/`), for
+/// tests of what a scene file imports.
+pub fn scene_colour_graph() -> atelier::project::LoadedGraph {
+    atelier::project::LoadedGraph {
+        graph: graph(
+            r#"Graph(format: 1, nodes: {"scene": (kind: "scene", pos: (0.0, 0.0)), "out": (kind: "output", pos: (300.0, 0.0))}, links: [("scene.color", "out.color")])"#,
+        ),
+        path: root().join("graphs/test.ron"),
+    }
+}
