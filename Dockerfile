@@ -1,5 +1,5 @@
 # The Atelier worker image, for render farms (docs/farm.md) and CI (docs/ci.md): the `atelier`
-# binary, the project it renders with (nodes/, shaders/, graphs/, assets/, scripts/ in
+# binary, the project it renders with (nodes/, shaders/, groups/, graphs/, assets/, scripts/ in
 # /project), lavapipe (Mesa's Vulkan CPU driver) for nodes without a GPU, and the Vulkan loader,
 # which finds the driver that the NVIDIA container toolkit mounts on GPU nodes.
 #
@@ -28,6 +28,7 @@ COPY --from=build /src/target/release/atelier /usr/local/bin/atelier
 COPY nodes /project/nodes
 COPY shaders /project/shaders
 COPY graphs /project/graphs
+COPY groups /project/groups
 COPY assets /project/assets
 COPY scripts /project/scripts
 # GPU nodes: ask the NVIDIA container toolkit for the graphics (Vulkan) driver, not only CUDA.

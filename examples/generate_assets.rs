@@ -2,7 +2,8 @@
 //! - `assets/scenes/*.gltf` from the scene generator, and the teapot's art-direction sidecar
 //!   (`tests/it/scene.rs` checks the shipped files equal the generator's output);
 //! - `assets/substrates/*.png`: the shipped papers (1024², seamless, 16-bit height);
-//! - `graphs/*.ron` rewritten in canonical form (sorted, one node per line).
+//! - `graphs/*.ron` and `groups/**/*.ron` rewritten in canonical form (sorted, one node per
+//!   line).
 //!
 //! `cargo run --example generate_assets -- scenes` writes the scenes only.
 
@@ -71,6 +72,18 @@ fn main() -> ExitCode {
     atelier::files::collect_files(&root.join("graphs"), "ron", &mut graphs);
     for path in graphs {
         match atelier::graph::load(&path).and_then(|g| atelier::graph::save(&g, &path)) {
+            Ok(()) => println!("canonical {}", path.display()),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    let mut groups = Vec::new();
+    atelier::files::collect_files(&root.join("groups"), "ron", &mut groups);
+    for path in groups {
+        let group = atelier::graph::group::load_group(&path);
+        match group.and_then(|g| atelier::graph::group::save_group(&g, &path)) {
             Ok(()) => println!("canonical {}", path.display()),
             Err(e) => {
                 eprintln!("error: {e}");

@@ -1,6 +1,6 @@
 //! A project folder: `nodes/`, `shaders/`, `graphs/`, `assets/`, and the registry built from it.
 
-use crate::graph::{self, Graph, GraphFileError};
+use crate::graph::{self, Graph, GraphFileError, GroupLibrary};
 use crate::registry::Registry;
 use std::path::{Path, PathBuf};
 
@@ -34,6 +34,8 @@ impl From<ProjectError> for String {
 pub struct Project {
     pub root: PathBuf,
     pub registry: Registry,
+    /// The group library (`groups/`).
+    pub groups: GroupLibrary,
 }
 
 /// A graph with the file it came from (its scene and images resolve against that folder).
@@ -70,6 +72,7 @@ impl Project {
         Ok(Project {
             root: root.to_path_buf(),
             registry: Registry::load(root),
+            groups: GroupLibrary::load(root),
         })
     }
 

@@ -66,7 +66,11 @@ fn setter_of(
             edit.node
         )
     })?;
-    let kind = project.registry.get(&node.kind).ok_or_else(|| {
+    let kinds = crate::graph::group::Kinds::new(
+        &project.registry,
+        crate::graph::GroupScope::new(&graph.graph, &project.groups),
+    );
+    let kind = kinds.get(&node.kind).ok_or_else(|| {
         format!(
             "{what}: node `{}` has unknown kind `{}`",
             edit.node, node.kind

@@ -188,7 +188,7 @@ fn request_errors(project: &Project, graph: &LoadedGraph, request: &RenderReques
         ..bare.clone()
     };
     let errors_of = |r: &crate::compile::Request| {
-        crate::compile::compile(&graph.graph, &project.registry, r)
+        crate::compile::compile_with(&graph.graph, &project.registry, &project.groups, r)
             .err()
             .map(|e| e.0)
             .unwrap_or_default()

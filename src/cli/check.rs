@@ -41,11 +41,12 @@ pub(super) fn run(project: Option<&Path>, args: &CheckArgs) -> anyhow::Result<Ex
             Err(e) => failures.push(e),
         }
     }
-    if failures.is_empty() && kinds.problems.is_empty() {
+    if failures.is_empty() && kinds.problems.is_empty() && kinds.group_problems.is_empty() {
         return Ok(ExitCode::SUCCESS);
     }
     let summary = kinds.summary(graphs_ok, args.graphs.len());
     failures.extend(kinds.problems);
+    failures.extend(kinds.group_problems);
     failures.push(summary);
     Err(anyhow::Error::msg(failures.join("\n")))
 }
@@ -85,8 +86,9 @@ fn check_graph(args: &CheckArgs, project: &Project, path: &Path) -> Result<(), S
         height: args.frame.size.1,
         ..Default::default()
     };
-    let mut plan = compile::compile(&loaded.graph, &project.registry, &request)
-        .map_err(|errors| format!("{}: {errors}", path.display()))?;
+    let mut plan =
+        compile::compile_with(&loaded.graph, &project.registry, &project.groups, &request)
+            .map_err(|errors| format!("{}: {errors}", path.display()))?;
     // Distances that follow the scene, as the graph's own camera sees it.
     crate::render::resolve_scene_on_cpu(&loaded, None, 0.0, &mut plan);
     let variant = scene_variant(&loaded, &plan);
@@ -110,6 +112,8 @@ struct KindProblems {
     problems: Vec<String>,
     /// The kinds that failed to load, quoted.
     failed_kinds: Vec<String>,
+    /// Problems of the projects' group library files.
+    group_problems: Vec<String>,
 }
 
 impl KindProblems {
@@ -129,6 +133,8 @@ impl KindProblems {
                 .into_iter()
                 .map(|k| format!("`{k}`")),
         );
+        self.group_problems
+            .extend(project.groups.errors.values().cloned());
     }
 
     /// The last line of a failed check.
@@ -146,6 +152,12 @@ impl KindProblems {
             summary.push_str(&format!(
                 "; the project has {} node kind problem(s){which}: `atelier check` validates every node kind and shader of the project, used by these graphs or not, and exits 1 until they load",
                 self.problems.len()
+            ));
+        }
+        if !self.group_problems.is_empty() {
+            summary.push_str(&format!(
+                "; the group library has {} file problem(s): `atelier check` loads every group of groups/ and exits 1 until they load",
+                self.group_problems.len()
             ));
         }
         summary

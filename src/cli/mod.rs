@@ -191,15 +191,24 @@ fn open_project(explicit: Option<&Path>, graph: &Path) -> Result<Project, String
 
 /// The project's node kind problems, as a note after an error that they may explain.
 fn registry_notes(project: &Project) -> String {
-    if project.registry.errors.is_empty() {
-        return String::new();
+    let mut s = String::new();
+    if !project.registry.errors.is_empty() {
+        s = format!(
+            "\nnote: {} node kind problem(s) in the project:",
+            project.registry.errors.len()
+        );
+        for e in &project.registry.errors {
+            s.push_str(&format!("\n  {e}"));
+        }
     }
-    let mut s = format!(
-        "\nnote: {} node kind problem(s) in the project:",
-        project.registry.errors.len()
-    );
-    for e in &project.registry.errors {
-        s.push_str(&format!("\n  {e}"));
+    if !project.groups.errors.is_empty() {
+        s.push_str(&format!(
+            "\nnote: {} group file problem(s) in the project:",
+            project.groups.errors.len()
+        ));
+        for e in project.groups.errors.values() {
+            s.push_str(&format!("\n  {e}"));
+        }
     }
     s
 }

@@ -80,6 +80,18 @@ pub enum CompileError {
         super::MAX_SIZE
     )]
     Size { width: u32, height: u32 },
+    /// A group node that cannot be expanded.
+    #[error("{0}")]
+    Group(crate::graph::GroupError),
+    /// An error about a node inside a group: `error` names it by its path; this names the
+    /// group node, the group and its file.
+    #[error("{error} (inside group node `{path}`: group `{group}`, {file})")]
+    InGroup {
+        path: String,
+        group: String,
+        file: String,
+        error: Box<CompileError>,
+    },
 }
 
 /// Nodes of a cycle named in its message; a longer cycle is cut after them, with its length.
@@ -134,6 +146,8 @@ impl CompileError {
             CompileError::InputTwice { input, .. } => prefix(input),
             CompileError::Cycle { nodes } => nodes.first().map(String::as_str),
             CompileError::UnknownTarget { target, .. } => prefix(target),
+            CompileError::Group(e) => Some(e.node()),
+            CompileError::InGroup { error, .. } => error.node(),
             CompileError::Exposed { .. } | CompileError::NoOutput | CompileError::Size { .. } => {
                 None
             }

@@ -26,7 +26,7 @@ pub use plan::{
     Resource, SceneRelative, Slot, TierChange,
 };
 
-use crate::graph::{Graph, ParamValue, SocketRef};
+use crate::graph::{Graph, GroupLibrary, ParamValue, SocketRef};
 use crate::registry::Registry;
 
 use std::collections::BTreeMap;
@@ -58,14 +58,76 @@ impl Default for Request {
 /// Largest target side the compiler accepts; the runtime also checks the adapter's own limit.
 pub const MAX_SIZE: u32 = 16384;
 
-/// Compiles a graph for a request, stage by stage (DESIGN.md §5). Stages 1 and 2 report every
-/// problem of the graph at once; the later stages run only on a graph without them.
+/// Compiles a graph that uses no library groups (inline ones are fine); see
+/// [`compile_with`].
 pub fn compile(
     graph: &Graph,
     registry: &Registry,
     request: &Request,
 ) -> Result<Plan, CompileErrors> {
+    compile_with(graph, registry, &GroupLibrary::default(), request)
+}
+
+/// Compiles a graph for a request, stage by stage (DESIGN.md §5). Groups are flattened first
+/// (their nodes get path ids such as `edge_chain/darken`; a requested group output becomes
+/// the socket inside it), so every later stage sees an ordinary graph. Stages 1 and 2 report
+/// every problem of the graph at once; the later stages run only on a graph without them.
+/// Errors about nodes inside groups name the group node, the group and its file.
+pub fn compile_with(
+    graph: &Graph,
+    registry: &Registry,
+    groups: &GroupLibrary,
+    request: &Request,
+) -> Result<Plan, CompileErrors> {
     check_size(request)?;
+    let flat = crate::graph::flatten(graph, groups)
+        .map_err(|errors| CompileErrors(errors.into_iter().map(CompileError::Group).collect()))?;
+    if !flat.has_groups() {
+        return compile_flat(&flat.graph, registry, request);
+    }
+    let mut request = request.clone();
+    // A plan output keeps the name it was asked by (`edge_chain.color`).
+    let mut asked_as = BTreeMap::new();
+    for r in &mut request.outputs {
+        if let Some(inside) = flat.output(r) {
+            asked_as.entry(inside.to_string()).or_insert(r.to_string());
+            *r = inside;
+        }
+    }
+    let result = compile_flat(&flat.graph, registry, &request).map(|mut plan| {
+        for o in &mut plan.outputs {
+            if let Some(asked) = asked_as.get(&o.socket) {
+                o.socket = asked.clone();
+            }
+        }
+        plan
+    });
+    result.map_err(|CompileErrors(errors)| {
+        CompileErrors(
+            errors
+                .into_iter()
+                .map(|error| {
+                    let Some((path, group, source)) = error.node().and_then(|n| flat.origin(n))
+                    else {
+                        return error;
+                    };
+                    CompileError::InGroup {
+                        path: path.to_string(),
+                        group: group.to_string(),
+                        file: source.to_string(),
+                        error: Box::new(error),
+                    }
+                })
+                .collect(),
+        )
+    })
+}
+
+fn compile_flat(
+    graph: &Graph,
+    registry: &Registry,
+    request: &Request,
+) -> Result<Plan, CompileErrors> {
     let mut errors = Vec::new();
     // 1. Kinds and parameters: the node's own, the exposed ones, the tier's; then bypass.
     let mut resolved = resolve::kinds(graph, registry, &mut errors);

@@ -6,8 +6,9 @@
 
 mod node_viewer;
 
+use crate::graph::group::Kinds;
 use crate::graph::{Frame, Graph, SocketRef};
-use crate::registry::{Registry, SocketType};
+use crate::registry::SocketType;
 use egui::{Color32, Pos2, Rect, Stroke, Ui, emath::TSTransform};
 use egui_snarl::ui::{SnarlStyle, SnarlWidget};
 use egui_snarl::{InPinId, NodeId, OutPinId, Snarl};
@@ -313,7 +314,7 @@ impl Canvas {
 
     /// Derives the widget state from the graph: nodes in and out, positions, wires. Runs when
     /// the document changed or the culled set did.
-    fn sync(&mut self, graph: &Graph, registry: &Registry, revision: u64) {
+    fn sync(&mut self, graph: &Graph, registry: Kinds, revision: u64) {
         let wanted = self.wanted(graph);
         if self.synced == Some(revision) && wanted == self.present {
             return;
@@ -383,7 +384,7 @@ impl Canvas {
     fn pins(
         &self,
         graph: &Graph,
-        registry: &Registry,
+        registry: Kinds,
         from: &SocketRef,
         to: &SocketRef,
     ) -> Option<(usize, usize, usize, usize)> {
@@ -415,7 +416,7 @@ impl Canvas {
         &mut self,
         ui: &mut Ui,
         graph: &Graph,
-        registry: &Registry,
+        registry: Kinds,
         revision: u64,
         decor: &NodeDecor,
     ) -> Vec<CanvasAction> {

@@ -7,8 +7,9 @@ use super::canvas::{CanvasAction, DroppedWire};
 use super::inspector::Change;
 use super::presets::ShelfAction;
 use super::state::{EditorApp, LogLevel};
+use crate::graph::GroupScope;
+use crate::graph::group::Kinds;
 use crate::graph::{Graph, SocketRef, edit};
-use crate::registry::Registry;
 use std::path::PathBuf;
 
 /// The undo gesture of placing a new node (its add and the moves until the click).
@@ -98,6 +99,14 @@ pub(super) enum Action {
     SaveAs(PathBuf),
     /// Frames the selected nodes (F), or all of them when none is selected.
     FrameSelected(Vec<String>),
+    /// Ctrl+G: an inline group of these nodes.
+    Group(Vec<String>),
+    /// Ctrl+Alt+G: these group nodes replaced by their nodes.
+    Ungroup(Vec<String>),
+    /// Tab on a group node: the canvas shows the group's nodes.
+    EnterGroup(String),
+    /// Back out of entered groups until this many remain (Tab: one less).
+    LeaveGroup(usize),
     /// The orbit camera turned or panned by a drag (points) and zoomed by the wheel.
     Orbit {
         rotate: Option<egui::Vec2>,
@@ -172,6 +181,10 @@ impl EditorApp {
                 self.canvas.fit(self.doc.graph());
             }
             Action::AddFrame(nodes) => self.add_frame(&nodes),
+            Action::Group(_)
+            | Action::Ungroup(_)
+            | Action::EnterGroup(_)
+            | Action::LeaveGroup(_) => self.group_action(action),
             Action::RenameFrame(i, name) => {
                 self.apply(Some(&format!("frame:{i}")), |g, _| {
                     g.frames[i].name = name;
@@ -268,7 +281,7 @@ impl EditorApp {
         }
     }
 
-    fn refuse(&mut self, why: String) {
+    pub(super) fn refuse(&mut self, why: String) {
         self.log(LogLevel::Warning, why.clone());
         self.refusal = Some(why);
     }
@@ -277,10 +290,38 @@ impl EditorApp {
     pub(super) fn apply<R>(
         &mut self,
         gesture: Option<&str>,
-        f: impl FnOnce(&mut Graph, &Registry) -> Result<R, String>,
+        f: impl FnOnce(&mut Graph, Kinds) -> Result<R, String>,
     ) -> Option<R> {
-        let registry = &self.session.project.registry;
-        match self.doc.try_edit(gesture, |g| f(g, registry)) {
+        // The groups are looked up in a copy: the edit changes the graph that holds them.
+        let inline = self.doc.root().groups.clone();
+        let kinds = Kinds::new(
+            &self.session.project.registry,
+            GroupScope {
+                inline: &inline,
+                library: &self.session.project.groups,
+            },
+        );
+        match self.doc.try_edit(gesture, |g| f(g, kinds)) {
+            Ok(r) => {
+                self.refusal = None;
+                self.changed();
+                Some(r)
+            }
+            Err(why) => {
+                self.refuse(why);
+                None
+            }
+        }
+    }
+
+    /// [`EditorApp::apply`] of the whole graph, whichever group is entered (its exposed
+    /// parameters, a preset).
+    pub(super) fn apply_root<R>(
+        &mut self,
+        gesture: Option<&str>,
+        f: impl FnOnce(&mut Graph) -> Result<R, String>,
+    ) -> Option<R> {
+        match self.doc.try_edit_root(gesture, f) {
             Ok(r) => {
                 self.refusal = None;
                 self.changed();
@@ -343,7 +384,7 @@ impl EditorApp {
     /// nothing but the insertion and says why.
     pub fn insert_on_wire(&mut self, id: &str, at: egui::Pos2) {
         let graph = self.doc.graph();
-        let registry = &self.session.project.registry;
+        let registry = self.kinds();
         if graph
             .links
             .iter()
@@ -373,8 +414,13 @@ impl EditorApp {
             .nodes
             .get(&from.node)
             .and_then(|n| registry.get(&n.kind))
-            .and_then(|k| k.desc.outputs.iter().find(|o| o.name == from.socket))
-            .map(|o| o.ty)
+            .and_then(|k| {
+                k.desc
+                    .outputs
+                    .iter()
+                    .find(|o| o.name == from.socket)
+                    .map(|o| o.ty)
+            })
         else {
             return;
         };
@@ -452,7 +498,7 @@ impl EditorApp {
                 });
             }
             Change::Exposed { name, value } => {
-                self.apply(Some(&gesture), |g, _| {
+                self.apply_root(Some(&gesture), |g| {
                     let e = g
                         .exposed
                         .get_mut(&name)

@@ -54,6 +54,14 @@ pub struct Document {
     /// Bumped on every change of the graph (not of the art direction), so the canvas knows
     /// when to rebuild.
     revision: u64,
+    /// The inline groups entered, outermost first (the breadcrumb); empty: the graph itself.
+    view: Vec<String>,
+    /// For each entered group, its body when it is a library group (shared by every graph
+    /// using it, so shown read-only); `None` for an inline group, read from the graph.
+    shared: Vec<Option<Graph>>,
+    /// The body of the innermost group entered, as a graph: what the canvas shows and edits.
+    /// Each edit of it is written back into the group, as one undo step of the whole graph.
+    view_graph: Graph,
 }
 
 impl Document {
@@ -69,6 +77,9 @@ impl Document {
             redo: Vec::new(),
             gesture: None,
             revision: 0,
+            view: Vec::new(),
+            shared: Vec::new(),
+            view_graph: Graph::new(""),
         }
     }
 
@@ -118,7 +129,124 @@ impl Document {
         let now = self.snapshot();
         self.loaded.graph = s.graph;
         self.art = s.art;
+        self.refresh_view();
         now
+    }
+
+    /// Re-reads the entered group's body from the graph (after undo, redo or a reload); leaves
+    /// groups that no longer exist.
+    fn refresh_view(&mut self) {
+        while let Some(name) = self.view.last() {
+            if let Some(Some(body)) = self.shared.last() {
+                self.view_graph = body.clone();
+                return;
+            }
+            match self.loaded.graph.groups.get(name) {
+                Some(group) => {
+                    self.view_graph = group.body(name);
+                    return;
+                }
+                None => {
+                    self.view.pop();
+                    self.shared.pop();
+                }
+            }
+        }
+    }
+
+    /// Enters the library group `name`, whose body is `body`: shown, not edited (its file is
+    /// shared by every graph that uses it).
+    pub fn enter_shared(&mut self, name: &str, body: Graph) {
+        self.view_graph = body.clone();
+        self.view.push(name.to_string());
+        self.shared.push(Some(body));
+        self.gesture = None;
+        self.revision += 1;
+    }
+
+    /// Takes the library groups' new bodies (`body_of` gives `None` for one that went: the
+    /// view leaves it).
+    pub fn refresh_shared(&mut self, body_of: impl Fn(&str) -> Option<Graph>) {
+        for i in 0..self.view.len() {
+            if self.shared[i].is_some() {
+                match body_of(&self.view[i]) {
+                    Some(body) => self.shared[i] = Some(body),
+                    None => {
+                        self.view.truncate(i);
+                        self.shared.truncate(i);
+                        break;
+                    }
+                }
+            }
+        }
+        self.revision += 1;
+        self.refresh_view();
+    }
+
+    /// The library group shown, if the canvas is inside one (then nothing can be edited).
+    pub fn read_only(&self) -> Option<&str> {
+        self.view
+            .iter()
+            .zip(&self.shared)
+            .find(|(_, s)| s.is_some())
+            .map(|(name, _)| name.as_str())
+    }
+
+    fn read_only_refusal(&self) -> Option<crate::graph::edit::EditError> {
+        self.read_only()
+            .map(|name| crate::graph::edit::EditError::ReadOnly {
+                group: name.to_string(),
+            })
+    }
+
+    /// The groups entered, outermost first (empty: the graph itself).
+    pub fn view(&self) -> &[String] {
+        &self.view
+    }
+
+    /// Enters the inline group `name` (from the current view); false when the graph has no
+    /// such inline group.
+    pub fn enter(&mut self, name: &str) -> bool {
+        let Some(group) = self.loaded.graph.groups.get(name) else {
+            return false;
+        };
+        self.view_graph = group.body(name);
+        self.view.push(name.to_string());
+        self.shared.push(None);
+        self.gesture = None;
+        self.revision += 1;
+        true
+    }
+
+    /// Leaves groups until `depth` remain entered (0: back to the graph).
+    pub fn leave_to(&mut self, depth: usize) {
+        if depth >= self.view.len() {
+            return;
+        }
+        self.view.truncate(depth);
+        self.shared.truncate(depth);
+        self.gesture = None;
+        self.revision += 1;
+        self.refresh_view();
+    }
+
+    /// The prefix of flat node ids of the entered group (`edges/` for a group used by node
+    /// `edges`): the path of the first group node along the breadcrumb. `Some("")` for the
+    /// graph itself; `None` when an entered group is used by no node, so nothing of it runs.
+    pub fn view_prefix(&self) -> Option<String> {
+        let mut prefix = String::new();
+        let mut nodes = &self.loaded.graph.nodes;
+        for (name, shared) in self.view.iter().zip(&self.shared) {
+            let kind = crate::graph::group::group_kind(name);
+            let (id, _) = nodes.iter().find(|(_, n)| n.kind == kind)?;
+            prefix.push_str(id);
+            prefix.push('/');
+            nodes = match shared {
+                Some(body) => &body.nodes,
+                None => &self.loaded.graph.groups.get(name)?.nodes,
+            };
+        }
+        Some(prefix)
     }
 
     fn push_step(&mut self, before: Snapshot, gesture: Option<&str>) {
@@ -133,7 +261,17 @@ impl Document {
         self.redo.clear();
     }
 
+    /// What the canvas shows: the body of the entered group, else the graph.
     pub fn graph(&self) -> &Graph {
+        if self.view.is_empty() {
+            &self.loaded.graph
+        } else {
+            &self.view_graph
+        }
+    }
+
+    /// The whole graph (what is saved, compiled and rendered), whichever group is entered.
+    pub fn root(&self) -> &Graph {
         &self.loaded.graph
     }
 
@@ -187,6 +325,11 @@ impl Document {
     /// Applies an edit that cannot fail. `gesture` joins consecutive edits of one drag into
     /// one undo step. An edit that changes nothing leaves no step.
     pub fn edit<R>(&mut self, gesture: Option<&str>, f: impl FnOnce(&mut Graph) -> R) -> R {
+        if self.read_only().is_some() {
+            // Inside a library group nothing is written (a node dragged there springs back).
+            let mut scratch = self.view_graph.clone();
+            return f(&mut scratch);
+        }
         match self.try_edit(gesture, |g| Ok::<R, String>(f(g))) {
             Ok(r) => r,
             Err(_) => unreachable!("an infallible edit failed"),
@@ -194,7 +337,79 @@ impl Document {
     }
 
     /// Applies an edit that may refuse; a refused edit leaves the graph as it was.
-    pub fn try_edit<R, E>(
+    pub fn try_edit<R, E: From<crate::graph::edit::EditError>>(
+        &mut self,
+        gesture: Option<&str>,
+        f: impl FnOnce(&mut Graph) -> Result<R, E>,
+    ) -> Result<R, E> {
+        if let Some(why) = self.read_only_refusal() {
+            return Err(E::from(why));
+        }
+        let Some(name) = self.view.last().cloned() else {
+            return self.try_edit_root(gesture, f);
+        };
+        let mut body = self.view_graph.clone();
+        let result = f(&mut body)?;
+        if body == self.view_graph {
+            return Ok(result);
+        }
+        self.try_edit_root(gesture, |g| {
+            if let Some(group) = g.groups.get_mut(&name) {
+                group.set_body(&body);
+            }
+            Ok::<(), E>(())
+        })?;
+        self.refresh_view();
+        Ok(result)
+    }
+
+    /// An edit of the graph with the groups kept apart: `f` gets what the canvas shows (the
+    /// entered group's body, or the graph without its groups) and the graph's inline groups,
+    /// so it can make a group of part of either.
+    pub fn try_edit_with_groups<R, E: From<crate::graph::edit::EditError>>(
+        &mut self,
+        gesture: Option<&str>,
+        f: impl FnOnce(
+            &mut Graph,
+            &mut std::collections::BTreeMap<String, crate::graph::Group>,
+        ) -> Result<R, E>,
+    ) -> Result<R, E> {
+        if let Some(why) = self.read_only_refusal() {
+            return Err(E::from(why));
+        }
+        let view = self.view.last().cloned();
+        let mut body = self.graph().clone();
+        let result = self.try_edit_root(gesture, |g| {
+            let mut groups = std::mem::take(&mut g.groups);
+            let r = match &view {
+                None => f(g, &mut groups),
+                Some(name) => {
+                    let r = f(&mut body, &mut groups);
+                    if let Some(group) = groups.get_mut(name) {
+                        group.set_body(&body);
+                    }
+                    r
+                }
+            };
+            g.groups = groups;
+            r
+        });
+        self.refresh_view();
+        result
+    }
+
+    /// An edit of the whole graph, whichever group is entered (its scene, a reload).
+    pub fn edit_root<R>(&mut self, gesture: Option<&str>, f: impl FnOnce(&mut Graph) -> R) -> R {
+        let r = match self.try_edit_root(gesture, |g| Ok::<R, String>(f(g))) {
+            Ok(r) => r,
+            Err(_) => unreachable!("an infallible edit failed"),
+        };
+        self.refresh_view();
+        r
+    }
+
+    /// [`Document::try_edit`] of the whole graph, whichever group is entered.
+    pub fn try_edit_root<R, E>(
         &mut self,
         gesture: Option<&str>,
         f: impl FnOnce(&mut Graph) -> Result<R, E>,
@@ -210,6 +425,7 @@ impl Document {
         }
         self.push_step(before, gesture);
         self.revision += 1;
+        self.refresh_view();
         result
     }
 
@@ -243,7 +459,7 @@ impl Document {
     /// Replaces the graph with the version on disk (hot reload), as an undoable step.
     pub fn replace_from_disk(&mut self, graph: Graph) {
         self.saved = fingerprint(&graph);
-        self.edit(None, |g| *g = graph);
+        self.edit_root(None, |g| *g = graph);
     }
 
     /// Saves atomically (write beside, then rename): a failed save keeps the old file.

@@ -122,7 +122,7 @@ impl EditorApp {
                 .map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf()))
         };
         let (old_dir, new_dir) = (canonical_dir(self.doc.path()), canonical_dir(&path));
-        let scene = self.doc.graph().scene.clone();
+        let scene = self.doc.root().scene.clone();
         let mut rebased = false;
         if let (Some(old), Some(new)) = (old_dir, new_dir)
             && old != new
@@ -132,7 +132,7 @@ impl EditorApp {
             let relative = super::presets::relative(&new, &absolute)
                 .to_string_lossy()
                 .replace('\\', "/");
-            self.doc.edit(None, |g| g.scene = relative);
+            self.doc.edit_root(None, |g| g.scene = relative);
             rebased = true;
         }
         let old_path = self.doc.path().to_path_buf();
@@ -234,12 +234,12 @@ impl EditorApp {
                 None
             }
         };
-        let graph_changed = graph.as_ref().is_some_and(|g| g != self.doc.graph());
+        let graph_changed = graph.as_ref().is_some_and(|g| g != self.doc.root());
         if graph_changed || art.is_some() {
             let shown = if graph.is_some() { path } else { art_path };
             self.files.recovery_offer = Some(RecoveryOffer {
                 path: shown,
-                graph: graph.unwrap_or_else(|| self.doc.graph().clone()),
+                graph: graph.unwrap_or_else(|| self.doc.root().clone()),
                 art,
             });
         }
@@ -248,7 +248,7 @@ impl EditorApp {
     /// Takes the recovered graph as an undoable edit (saving is the user's choice).
     pub fn accept_recovery(&mut self) {
         if let Some(offer) = self.files.recovery_offer.take() {
-            self.doc.edit(None, |g| *g = offer.graph.clone());
+            self.doc.edit_root(None, |g| *g = offer.graph.clone());
             if let Some(art) = offer.art {
                 self.doc.end_gesture();
                 self.doc.edit_art(None, |a| *a = art);
@@ -298,6 +298,11 @@ impl EditorApp {
         for k in &report.kinds {
             self.preview.kind_errors.remove(k);
         }
+        for g in &report.groups {
+            self.preview
+                .kind_errors
+                .remove(&crate::graph::group::group_kind(g));
+        }
         for e in &report.errors {
             let message = e.to_string();
             for kind in e.kinds() {
@@ -320,8 +325,13 @@ impl EditorApp {
                 ),
             );
         }
-        if !report.kinds.is_empty() {
+        if !report.kinds.is_empty() || !report.groups.is_empty() {
             self.canvas.invalidate();
+        }
+        if !report.groups.is_empty() {
+            let library = &self.session.project.groups;
+            self.doc
+                .refresh_shared(|name| library.get(name).map(|g| g.group.body(name)));
         }
         self.log(LogLevel::Info, format!("reload: {}", report.summary(&root)));
         if report.needs_render() || !report.errors.is_empty() {
@@ -345,7 +355,7 @@ impl EditorApp {
         let art_path = recovery::art_file_for(dir, self.doc.path());
         let mut problems = Vec::new();
         if self.doc.graph_dirty() {
-            problems.extend(recovery::write(&path, self.doc.graph()).err());
+            problems.extend(recovery::write(&path, self.doc.root()).err());
         } else {
             remove_if_there(&path);
         }
@@ -434,7 +444,7 @@ impl EditorApp {
         }
         let mut unknown = Vec::new();
         let values = preset.values.clone();
-        self.apply(None, |g, _| {
+        self.apply_root(None, |g| {
             for (name, value) in &values {
                 match g.exposed.get_mut(name) {
                     Some(e) => e.default = value.clone(),

@@ -4,10 +4,10 @@
 
 use super::palette::Fuzzy;
 use crate::graph::Graph;
-use crate::registry::Registry;
+use crate::graph::group::Kinds;
 
 /// The ids of the nodes matching `search`, best first (all of them, by id, without text).
-pub fn matches(graph: &Graph, registry: &Registry, search: &str) -> Vec<String> {
+pub fn matches(graph: &Graph, registry: Kinds, search: &str) -> Vec<String> {
     let needle = search.trim();
     if needle.is_empty() {
         return graph.nodes.keys().cloned().collect();
@@ -38,7 +38,7 @@ pub fn matches(graph: &Graph, registry: &Registry, search: &str) -> Vec<String> 
 pub fn show(
     ui: &mut egui::Ui,
     graph: &Graph,
-    registry: &Registry,
+    registry: Kinds,
     search: &mut String,
 ) -> Option<String> {
     let enter =

@@ -3,8 +3,9 @@
 //! the graph's exposed (style) parameters.
 
 use crate::compile::SceneRelative;
+use crate::graph::group::Kinds;
 use crate::graph::{Graph, ParamValue};
-use crate::registry::{ParamDesc, ParamType, Registry};
+use crate::registry::{ParamDesc, ParamType};
 
 /// A change the user made: `(node or None for an exposed parameter, parameter, value)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -216,7 +217,7 @@ pub fn passes_filter(filter: &str, texts: &[&str]) -> bool {
 pub fn node_params(
     ui: &mut egui::Ui,
     graph: &Graph,
-    registry: &Registry,
+    registry: Kinds,
     id: &str,
     in_use: &[SceneRelative],
     filter: &str,
@@ -291,7 +292,7 @@ pub fn node_params(
 pub fn exposed_params(
     ui: &mut egui::Ui,
     graph: &Graph,
-    registry: &Registry,
+    registry: Kinds,
     in_use: &[SceneRelative],
     filter: &str,
 ) -> Vec<Change> {
@@ -307,8 +308,7 @@ pub fn exposed_params(
             .nodes
             .get(&e.node)
             .and_then(|n| registry.get(&n.kind))
-            .and_then(|k| k.desc.param(&e.param))
-            .cloned();
+            .and_then(|k| k.desc.param(&e.param).cloned());
         let Some(mut desc) = desc else {
             ui.label(format!(
                 "{name}: bound to a missing `{}.{}`",

@@ -146,6 +146,38 @@ impl EditorApp {
         {
             actions.push(Action::AddFrame(selected.clone()));
         }
+        if ui
+            .button("Group")
+            .on_hover_text("Ctrl+G: make a group of the selected nodes; the links crossing the selection become its sockets")
+            .clicked()
+        {
+            actions.push(Action::Group(selected.clone()));
+        }
+        if ui
+            .button("Ungroup")
+            .on_hover_text("Ctrl+Alt+G: replace the selected group nodes by their nodes")
+            .clicked()
+        {
+            actions.push(Action::Ungroup(selected.clone()));
+        }
+        let group_node = match selected.as_slice() {
+            [one] => self
+                .doc
+                .graph()
+                .nodes
+                .get(one)
+                .filter(|n| crate::graph::group::group_name(&n.kind).is_some())
+                .map(|_| one.clone()),
+            _ => None,
+        };
+        if let Some(id) = group_node
+            && ui
+                .button("Enter group")
+                .on_hover_text("Tab: show the group's nodes (Tab again leaves)")
+                .clicked()
+        {
+            actions.push(Action::EnterGroup(id));
+        }
         if ui.button("Copy").clicked() {
             actions.push(Action::Copy {
                 nodes: selected,

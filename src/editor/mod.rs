@@ -25,6 +25,7 @@ pub mod dialog;
 pub mod document;
 mod files;
 pub mod find;
+mod groups;
 pub mod inspector;
 mod menus;
 pub mod new_kind;

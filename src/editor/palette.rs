@@ -1,7 +1,9 @@
 //! The add-node search palette: type to rank kinds by how well their name matches (fuzzy),
 //! without text kinds grouped by category; optionally only the kinds that fit a dropped wire.
 
-use crate::registry::{NodeKind, Registry, SocketType};
+use crate::graph::group::Kinds;
+use crate::registry::{NodeKind, SocketType};
+use std::borrow::Cow;
 
 /// Restricts the palette to kinds that can take a dropped wire.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,10 +44,21 @@ impl Fuzzy {
 /// match first and shorter names before longer ones on a tie; then kinds whose description
 /// alone contains it.
 pub fn matches<'r>(
-    registry: &'r Registry,
+    kinds: impl Into<Kinds<'r>>,
     search: &str,
     filter: Option<Filter>,
-) -> Vec<&'r NodeKind> {
+) -> Vec<Cow<'r, NodeKind>> {
+    let kinds = kinds.into();
+    // The registry's kinds, then the groups in scope (inline and library) as the nodes
+    // they make; a group whose interface is broken is left out (its file's error says why).
+    let mut all: Vec<Cow<'r, NodeKind>> =
+        kinds.registry.kinds.values().map(Cow::Borrowed).collect();
+    all.extend(
+        kinds
+            .group_names()
+            .iter()
+            .filter_map(|g| kinds.get(&crate::graph::group::group_kind(g))),
+    );
     let needle = search.trim();
     let fits = |k: &NodeKind| match filter {
         None => true,
@@ -53,15 +66,15 @@ pub fn matches<'r>(
         Some(Filter::GivesOutput(t)) => k.desc.outputs.iter().any(|s| s.ty == t),
     };
     if needle.is_empty() {
-        let mut kinds: Vec<&NodeKind> = registry.kinds.values().filter(|k| fits(k)).collect();
+        let mut kinds: Vec<Cow<NodeKind>> = all.into_iter().filter(|k| fits(k)).collect();
         kinds.sort_by(|a, b| (a.desc.category, &a.desc.name).cmp(&(b.desc.category, &b.desc.name)));
         return kinds;
     }
     let mut fuzzy = Fuzzy::new(needle);
     let lower = needle.to_lowercase();
     // (0: name or label, 1: description only; score; the kind)
-    let mut ranked: Vec<(u8, u32, &NodeKind)> = Vec::new();
-    for kind in registry.kinds.values().filter(|k| fits(k)) {
+    let mut ranked: Vec<(u8, u32, Cow<NodeKind>)> = Vec::new();
+    for kind in all.into_iter().filter(|k| fits(k)) {
         let d = &kind.desc;
         let name = fuzzy.score(&d.name).max(fuzzy.score(&d.label));
         match name {
@@ -97,7 +110,7 @@ pub fn search_field(ui: &mut egui::Ui, search: &mut String, id: &str, hint: &str
 /// the first match).
 pub fn show(
     ui: &mut egui::Ui,
-    registry: &Registry,
+    registry: Kinds,
     search: &mut String,
     filter: Option<Filter>,
 ) -> Option<String> {

@@ -14,6 +14,8 @@ use super::settings::PanelLayout;
 use super::state::{EditorApp, LogLevel};
 use super::timeline::Timeline;
 use crate::compile::Tier;
+use crate::graph::GroupScope;
+use crate::graph::group::Kinds;
 use std::path::Path;
 use std::time::Instant;
 
@@ -67,6 +69,9 @@ pub(super) struct Panels {
     pub(super) place_at_pointer: bool,
     /// The new node following the pointer until a click puts it down.
     pub(super) placing: Option<String>,
+    /// Tab entered or left a group: egui moved the keyboard focus on the same key, and the
+    /// focused widget would swallow the next shortcuts; it is taken back at the frame's end.
+    pub(super) drop_focus: bool,
 }
 
 impl Panels {
@@ -89,6 +94,7 @@ impl Panels {
             new_kind: Default::default(),
             place_at_pointer: false,
             placing: None,
+            drop_focus: false,
         }
     }
 }
@@ -161,6 +167,11 @@ impl EditorApp {
             self.render();
             ctx.request_repaint();
         }
+        if std::mem::take(&mut self.panels.drop_focus)
+            && let Some(focused) = ctx.memory(|m| m.focused())
+        {
+            ctx.memory_mut(|m| m.surrender_focus(focused));
+        }
         self.autosave();
         self.frame_times.push(started.elapsed().as_secs_f32());
         if self.frame_times.len() > FRAME_TIMES {
@@ -231,6 +242,30 @@ impl EditorApp {
         }
         if pressed(Modifiers::NONE, Key::F) {
             actions.push(Action::FrameSelected(selected.clone()));
+        }
+        if pressed(cmd | Modifiers::ALT, Key::G) {
+            actions.push(Action::Ungroup(selected.clone()));
+        } else if pressed(cmd, Key::G) {
+            actions.push(Action::Group(selected.clone()));
+        }
+        if pressed(Modifiers::NONE, Key::Tab) {
+            let group_node = match selected.as_slice() {
+                [one] => self
+                    .doc
+                    .graph()
+                    .nodes
+                    .get(one)
+                    .filter(|n| crate::graph::group::group_name(&n.kind).is_some())
+                    .map(|_| one.clone()),
+                _ => None,
+            };
+            match group_node {
+                Some(id) => actions.push(Action::EnterGroup(id)),
+                None if !self.doc.view().is_empty() => {
+                    actions.push(Action::LeaveGroup(self.doc.view().len() - 1))
+                }
+                None => {}
+            }
         }
         let events = ctx.input(|i| i.events.clone());
         for e in events {
@@ -413,7 +448,7 @@ impl EditorApp {
             .as_ref()
             .map(|p| p.scene_relative.as_slice())
             .unwrap_or_default();
-        let (graph, registry) = (self.doc.graph(), &self.session.project.registry);
+        let (graph, registry) = (self.doc.graph(), self.kinds());
         if let Some(id) = &focus {
             if let Some(message) = self.preview.node_errors.get(id) {
                 ui.colored_label(egui::Color32::from_rgb(240, 90, 70), format!("⚠ {message}"));
@@ -433,11 +468,11 @@ impl EditorApp {
         }
         ui.separator();
         ui.heading("Style parameters");
-        if graph.exposed.is_empty() {
+        if self.doc.root().exposed.is_empty() {
             ui.label("the graph exposes none");
         }
         actions.extend(
-            inspector::exposed_params(ui, graph, registry, in_use, &filter)
+            inspector::exposed_params(ui, self.doc.root(), registry, in_use, &filter)
                 .into_iter()
                 .map(Action::Change),
         );
@@ -503,7 +538,7 @@ impl EditorApp {
                 .map(|c| super::art_scope::channel_label(c, &scope.graphs_reading(c)))
                 .collect(),
             channel_use: channels
-                .map(|c| super::art_scope::open_graph_use(self.doc.graph(), c))
+                .map(|c| super::art_scope::open_graph_use(self.doc.root(), c))
                 .collect(),
         };
         let panel = &mut self.panels.art;
@@ -648,17 +683,21 @@ impl EditorApp {
             viewed: self.shown(),
             thumbnail_size: egui::vec2(w as f32, h as f32),
         };
-        self.canvas
-            .show(
-                ui,
-                self.doc.graph(),
-                &self.session.project.registry,
-                self.doc.revision(),
-                &decor,
-            )
-            .into_iter()
-            .map(Action::Canvas)
-            .collect()
+        let kinds = Kinds::new(
+            &self.session.project.registry,
+            GroupScope {
+                inline: &self.doc.root().groups,
+                library: &self.session.project.groups,
+            },
+        );
+        let mut actions = self.breadcrumb(ui);
+        actions.extend(
+            self.canvas
+                .show(ui, self.doc.graph(), kinds, self.doc.revision(), &decor)
+                .into_iter()
+                .map(Action::Canvas),
+        );
+        actions
     }
 
     fn palette_window(&mut self, ctx: &egui::Context) -> Vec<Action> {
@@ -667,7 +706,13 @@ impl EditorApp {
         }
         let mut open = true;
         let mut picked = None;
-        let registry = &self.session.project.registry;
+        let registry = Kinds::new(
+            &self.session.project.registry,
+            GroupScope {
+                inline: &self.doc.root().groups,
+                library: &self.session.project.groups,
+            },
+        );
         let search = &mut self.panels.palette_search;
         // Opens where the pointer is (Shift+A over the canvas), else in the middle.
         let at = ctx
@@ -701,7 +746,13 @@ impl EditorApp {
         }
         let mut open = true;
         let mut picked = None;
-        let registry = &self.session.project.registry;
+        let registry = Kinds::new(
+            &self.session.project.registry,
+            GroupScope {
+                inline: &self.doc.root().groups,
+                library: &self.session.project.groups,
+            },
+        );
         let graph = self.doc.graph();
         let search = &mut self.panels.find_search;
         egui::Window::new("Find node")

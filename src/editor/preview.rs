@@ -141,8 +141,17 @@ impl Preview {
 impl EditorApp {
     /// The socket the graph's first `output` node shows.
     pub fn graph_output(&self) -> Option<SocketRef> {
+        // Inside a group: what its first output carries.
+        if let Some(name) = self.doc.view().last() {
+            let group = if self.doc.read_only().is_some() {
+                self.session.project.groups.get(name).map(|g| &g.group)
+            } else {
+                self.doc.root().groups.get(name)
+            };
+            return group?.outputs.values().next().cloned();
+        }
         let g = self.doc.graph();
-        let registry = &self.session.project.registry;
+        let registry = self.kinds();
         g.nodes
             .iter()
             .filter(|(_, n)| {
@@ -242,22 +251,52 @@ impl EditorApp {
             .unwrap_or(0.0)
     }
 
+    /// Compiles the whole graph for sockets of what the canvas shows (inside a group, its
+    /// nodes' sockets by their paths); the plan's outputs come back named as asked.
     fn compile(&self, outputs: Vec<SocketRef>) -> Result<Plan, CompileErrors> {
+        let Some(prefix) = self.doc.view_prefix() else {
+            return Err(CompileErrors(vec![compile::CompileError::UnknownTarget {
+                target: self.doc.view().join("/"),
+                why: "no node of the graph uses this group, so nothing of it runs; add a node of it to the graph to see its targets".to_string(),
+            }]));
+        };
         let request = Request {
-            outputs,
+            outputs: outputs
+                .iter()
+                .map(|r| SocketRef::new(format!("{prefix}{}", r.node), &r.socket))
+                .collect(),
             tier: self.preview.tier,
             width: self.preview.size.0,
             height: self.preview.size.1,
             exposed: Default::default(),
         };
-        compile::compile(self.doc.graph(), &self.session.project.registry, &request)
+        let mut plan = compile::compile_with(
+            self.doc.root(),
+            &self.session.project.registry,
+            &self.session.project.groups,
+            &request,
+        )?;
+        for o in &mut plan.outputs {
+            if let Some(inside) = o.socket.strip_prefix(&prefix) {
+                o.socket = inside.to_string();
+            }
+        }
+        Ok(plan)
+    }
+
+    /// The node of the canvas a node the compiler names (a path into groups) belongs to:
+    /// `edges` for `edges/darken` at the top, `darken` inside group node `edges`.
+    pub(super) fn node_in_view(&self, node: &str) -> Option<String> {
+        let prefix = self.doc.view_prefix()?;
+        let inside = node.strip_prefix(&prefix)?;
+        inside.split('/').next().map(str::to_string)
     }
 
     /// Badges the nodes compile errors name. (A kind that failed to load says why in its
     /// error, from the registry: nothing is matched by name here.)
     fn badge_errors(&mut self, errors: &CompileErrors) {
         for e in &errors.0 {
-            let Some(node) = e.node() else {
+            let Some(node) = e.node().and_then(|n| self.node_in_view(n)) else {
                 continue;
             };
             let message = e.to_string();
@@ -386,9 +425,7 @@ impl EditorApp {
                 continue;
             }
             let first = self
-                .session
-                .project
-                .registry
+                .kinds()
                 .get(&n.kind)
                 .and_then(|k| k.desc.outputs.first().map(|s| s.name.clone()));
             if let Some(socket) = first {
@@ -406,7 +443,7 @@ impl EditorApp {
                     let bad: Vec<String> = errors
                         .0
                         .iter()
-                        .filter_map(|e| e.node().map(str::to_string))
+                        .filter_map(|e| e.node().and_then(|n| self.node_in_view(n)))
                         .collect();
                     let before = outputs.len();
                     outputs.retain(|o| o == main || !bad.contains(&o.node));
@@ -547,7 +584,7 @@ impl EditorApp {
     /// The type of a socket of the open graph (None: no such node, kind or output).
     pub(super) fn socket_type(&self, socket: &SocketRef) -> Option<crate::registry::SocketType> {
         let node = self.doc.graph().nodes.get(&socket.node)?;
-        let kind = self.session.project.registry.get(&node.kind)?;
+        let kind = self.kinds().get(&node.kind)?;
         kind.desc
             .outputs
             .iter()

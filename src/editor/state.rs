@@ -14,7 +14,8 @@ use super::preview::Preview;
 use super::viewer::ViewSettings;
 use crate::compile::{Plan, Tier};
 use crate::gpu::Context;
-use crate::graph::ParamValue;
+use crate::graph::group::Kinds;
+use crate::graph::{GroupScope, ParamValue};
 use crate::project::Project;
 use crate::reload::LiveProject;
 use crate::render::Renderer;
@@ -327,14 +328,23 @@ impl EditorApp {
     pub fn param_value(&self, node: &str, param: &str) -> Option<ParamValue> {
         let n = self.doc.graph().nodes.get(node)?;
         n.params.get(param).cloned().or_else(|| {
-            self.session
-                .project
-                .registry
+            self.kinds()
                 .get(&n.kind)?
                 .desc
                 .param(param)
                 .map(|p| p.default.clone())
         })
+    }
+
+    /// Node kinds as the open graph sees them: the registry's and its groups' interfaces.
+    pub fn kinds(&self) -> Kinds<'_> {
+        Kinds::new(
+            &self.session.project.registry,
+            GroupScope {
+                inline: &self.doc.root().groups,
+                library: &self.session.project.groups,
+            },
+        )
     }
 
     pub(super) fn changed(&mut self) {

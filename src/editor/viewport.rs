@@ -407,7 +407,7 @@ impl EditorApp {
 
     /// The outputs of the graph's nodes, for B of an A/B wipe.
     fn compare_candidates(&self) -> Vec<crate::graph::SocketRef> {
-        let registry = &self.session.project.registry;
+        let registry = self.kinds();
         let shown = self.shown();
         self.doc
             .graph()
@@ -419,6 +419,7 @@ impl EditorApp {
                     .outputs
                     .iter()
                     .map(|o| crate::graph::SocketRef::new(id.clone(), o.name.clone()))
+                    .collect::<Vec<_>>()
             })
             .filter(|r| Some(r) != shown.as_ref())
             .collect()

@@ -1,8 +1,9 @@
 //! Edits of a [`Graph`] as the editor makes them: each checks what it can before it changes
 //! anything and says why it refuses, so a front end never leaves a half-made edit behind.
 
+use super::group::Kinds;
 use super::{Frame, Graph, Link, Node, ParamValue, SocketRef};
-use crate::registry::{ParamError, Registry, SocketType};
+use crate::registry::{ParamError, SocketType};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -53,6 +54,15 @@ pub enum EditError {
     NotNodes { source: ron::error::SpannedError },
     #[error("the clipboard holds no nodes")]
     EmptyClipboard,
+    #[error("select the nodes to group first")]
+    NothingToGroup,
+    #[error("node `{node}` is of kind `{kind}`, not a group")]
+    NotAGroup { node: String, kind: String },
+    /// The editor shows a library group's nodes but does not edit them.
+    #[error(
+        "`{group}` is a library group, shown read-only: edit its file in groups/ (every graph using it updates), or leave (Tab) and Ungroup it to edit a copy"
+    )]
+    ReadOnly { group: String },
 }
 
 /// For front ends that still report errors as text.
@@ -90,13 +100,14 @@ pub fn unique_id(graph: &Graph, base: &str) -> String {
 
 /// Adds a node of a known kind with its descriptor's defaults (parameters stay unset, so they
 /// follow the descriptor). Returns its id.
-pub fn add_node(
+pub fn add_node<'k>(
     graph: &mut Graph,
-    registry: &Registry,
+    kinds: impl Into<Kinds<'k>>,
     kind: &str,
     pos: (f32, f32),
 ) -> Result<String, EditError> {
-    if registry.get(kind).is_none() {
+    let known = kinds.into().with_inline(graph).get(kind).is_some();
+    if !known {
         return Err(EditError::UnknownKind {
             kind: kind.to_string(),
         });
@@ -127,14 +138,15 @@ pub fn remove_nodes(graph: &mut Graph, ids: &[String]) {
 
 /// Why a link may not be made, or `Ok` when it may: both sockets exist, the types are the same,
 /// and the link makes no cycle.
-pub fn check_link(
+pub fn check_link<'k>(
     graph: &Graph,
-    registry: &Registry,
+    kinds: impl Into<Kinds<'k>>,
     from: &SocketRef,
     to: &SocketRef,
 ) -> Result<(), EditError> {
-    let from_type = socket_type(graph, registry, from, true)?;
-    let to_type = socket_type(graph, registry, to, false)?;
+    let kinds = kinds.into();
+    let from_type = socket_type(graph, kinds, from, true)?;
+    let to_type = socket_type(graph, kinds, to, false)?;
     if from_type != to_type {
         return Err(EditError::TypeMismatch {
             from: from.clone(),
@@ -175,7 +187,7 @@ pub fn check_link(
 /// The type of an output (`output`) or input socket of a node in the graph.
 fn socket_type(
     graph: &Graph,
-    registry: &Registry,
+    kinds: Kinds,
     r: &SocketRef,
     output: bool,
 ) -> Result<SocketType, EditError> {
@@ -185,12 +197,14 @@ fn socket_type(
         .ok_or_else(|| EditError::UnknownNode {
             node: r.node.clone(),
         })?;
-    let kind = registry
-        .get(&node.kind)
-        .ok_or_else(|| EditError::NodeOfUnknownKind {
-            node: r.node.clone(),
-            kind: node.kind.clone(),
-        })?;
+    let kind =
+        kinds
+            .with_inline(graph)
+            .get(&node.kind)
+            .ok_or_else(|| EditError::NodeOfUnknownKind {
+                node: r.node.clone(),
+                kind: node.kind.clone(),
+            })?;
     let socket = if output {
         kind.desc.output(&r.socket)
     } else {
@@ -207,13 +221,13 @@ fn socket_type(
 }
 
 /// Links `from` to `to`, replacing the link that fed `to` before (an input takes one link).
-pub fn connect(
+pub fn connect<'k>(
     graph: &mut Graph,
-    registry: &Registry,
+    kinds: impl Into<Kinds<'k>>,
     from: SocketRef,
     to: SocketRef,
 ) -> Result<(), EditError> {
-    check_link(graph, registry, &from, &to)?;
+    check_link(graph, kinds, &from, &to)?;
     graph.links.retain(|l| l.to() != &to);
     graph.connect(from, to);
     Ok(())
@@ -225,26 +239,36 @@ pub fn disconnect(graph: &mut Graph, from: &SocketRef, to: &SocketRef) {
 
 /// Sets a node parameter; a value equal to the descriptor default is removed from the file, so
 /// the node follows the descriptor again.
-pub fn set_param(
+pub fn set_param<'k>(
     graph: &mut Graph,
-    registry: &Registry,
+    kinds: impl Into<Kinds<'k>>,
     node: &str,
     param: &str,
     value: ParamValue,
 ) -> Result<(), EditError> {
+    let kind_name = graph
+        .nodes
+        .get(node)
+        .map(|n| n.kind.clone())
+        .ok_or_else(|| EditError::UnknownNode {
+            node: node.to_string(),
+        })?;
+    let desc = kinds
+        .into()
+        .with_inline(graph)
+        .get(&kind_name)
+        .and_then(|k| k.desc.param(param).cloned())
+        .ok_or_else(|| EditError::UnknownParam {
+            node: node.to_string(),
+            kind: kind_name.clone(),
+            param: param.to_string(),
+        })?;
+    let desc = &desc;
     let n = graph
         .nodes
         .get_mut(node)
         .ok_or_else(|| EditError::UnknownNode {
             node: node.to_string(),
-        })?;
-    let desc = registry
-        .get(&n.kind)
-        .and_then(|k| k.desc.param(param))
-        .ok_or_else(|| EditError::UnknownParam {
-            node: node.to_string(),
-            kind: n.kind.clone(),
-            param: param.to_string(),
         })?;
     crate::registry::validate_param(desc, &value).map_err(|source| EditError::BadParam {
         node: node.to_string(),

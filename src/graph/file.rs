@@ -139,6 +139,10 @@ pub fn from_ron_str(text: &str, path: &str) -> Result<Graph, GraphFileError> {
     let mut graph: Graph = ron::from_str(text).map_err(|e| spanned(path, &e))?;
     graph.links.sort();
     graph.links.dedup();
+    for g in graph.groups.values_mut() {
+        g.links.sort();
+        g.links.dedup();
+    }
     check_layout(&graph, path)?;
     Ok(graph)
 }
@@ -148,18 +152,47 @@ pub fn to_ron_string(graph: &Graph) -> Result<String, GraphFileError> {
     let mut sorted = graph.clone();
     sorted.links.sort();
     sorted.links.dedup();
+    // Inline groups are written after the rest, each laid out as a group file is (one line
+    // per node and link); inside the graph's depth limit they would be one line each.
+    let groups = std::mem::take(&mut sorted.groups);
     // One line per node, link and exposed parameter (depth limit 2), no inner struct names:
     // short diffs, and the layout DESIGN.md shows. Only the outer `Graph` name is written.
-    let config = ron::ser::PrettyConfig::new()
+    let ser = |e: ron::Error| GraphFileError::Serialize(e.to_string());
+    let mut body = ron::ser::to_string_pretty(&sorted, pretty(2)).map_err(ser)?;
+    if !groups.is_empty() {
+        let end = body.rfind(')').unwrap_or(body.len());
+        body.truncate(end);
+        body.push_str("    groups: {\n");
+        for (name, group) in &groups {
+            let mut g = group.clone();
+            g.links.sort();
+            g.links.dedup();
+            let text = ron::ser::to_string_pretty(&g, pretty(2)).map_err(ser)?;
+            let name = ron::ser::to_string(name).map_err(ser)?;
+            body.push_str(&format!("        {name}: "));
+            for (i, line) in text.lines().enumerate() {
+                if i > 0 {
+                    body.push_str("\n        ");
+                }
+                body.push_str(line);
+            }
+            body.push_str(",\n");
+        }
+        body.push_str("    },\n)");
+    }
+    Ok(format!("Graph{body}\n"))
+}
+
+/// The layout of graph and group files: `depth` levels of one item per line, no inner
+/// struct names.
+pub(super) fn pretty(depth: usize) -> ron::ser::PrettyConfig {
+    ron::ser::PrettyConfig::new()
         .indentor("    ".to_string())
         .struct_names(false)
-        .depth_limit(2)
+        .depth_limit(depth)
         .separate_tuple_members(false)
         .enumerate_arrays(false)
-        .compact_arrays(false);
-    let body = ron::ser::to_string_pretty(&sorted, config)
-        .map_err(|e| GraphFileError::Serialize(e.to_string()))?;
-    Ok(format!("Graph{body}\n"))
+        .compact_arrays(false)
 }
 
 pub fn load(path: impl AsRef<Path>) -> Result<Graph, GraphFileError> {

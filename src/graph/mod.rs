@@ -6,9 +6,14 @@
 
 pub mod edit;
 mod file;
+mod flatten;
+pub mod group;
 pub mod layout;
+pub mod regroup;
 
 pub use file::{FORMAT_VERSION, GraphFileError, from_ron_str, load, save, to_ron_string};
+pub use flatten::{Flat, GroupError, flatten};
+pub use group::{Group, GroupLibrary, GroupParam, GroupScope, GroupSource};
 
 pub use crate::registry::ParamValue;
 
@@ -36,7 +41,7 @@ pub struct Node {
 
 /// A map whose keys must be unique: serde's maps keep the last of duplicate keys silently,
 /// which would drop a node (and its links' meaning) without a word.
-fn unique_keys<'de, D, V>(d: D) -> Result<BTreeMap<String, V>, D::Error>
+pub(crate) fn unique_keys<'de, D, V>(d: D) -> Result<BTreeMap<String, V>, D::Error>
 where
     D: serde::Deserializer<'de>,
     V: Deserialize<'de>,
@@ -185,6 +190,13 @@ pub struct Graph {
     /// Named, coloured backdrops the editor draws behind groups of nodes; no effect on rendering.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub frames: Vec<Frame>,
+    /// Inline groups, by name (nodes of kind `group:NAME` use them; see [`group`]).
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        deserialize_with = "unique_keys"
+    )]
+    pub groups: BTreeMap<String, Group>,
 }
 
 /// A backdrop in the editor's canvas (graph coordinates, like [`Node::pos`]).
@@ -208,6 +220,7 @@ impl Graph {
             nodes: BTreeMap::new(),
             links: Vec::new(),
             frames: Vec::new(),
+            groups: BTreeMap::new(),
         }
     }
 

@@ -75,6 +75,18 @@ pub fn validate_param(p: &ParamDesc, v: &ParamValue) -> Result<(), ParamError> {
 /// Every problem of a parsed descriptor, in words (an empty list: the kind may load).
 pub(crate) fn check_descriptor(desc: &Descriptor) -> Vec<String> {
     let mut errors = Vec::new();
+    if desc.category == super::Category::Group {
+        errors.push(
+            "category `Group` is for node groups (groups/), not for node kinds; pick another"
+                .to_string(),
+        );
+    }
+    if desc.name.contains(':') || desc.name.contains('/') {
+        errors.push(format!(
+            "the name `{}` may not hold `:` or `/` (`group:NAME` names node groups, `/` paths into them)",
+            desc.name
+        ));
+    }
     check_sockets(desc, &mut errors);
     check_params(desc, &mut errors);
     check_passes(desc, &mut errors);

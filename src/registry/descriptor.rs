@@ -17,6 +17,8 @@ pub enum Category {
     Oil,
     Charcoal,
     Util,
+    /// Node groups (subgraphs used as nodes); no descriptor declares it.
+    Group,
 }
 
 /// Kinds whose work is done in Rust rather than by a full-screen WGSL pass.

@@ -5,7 +5,6 @@ use super::{ReloadError, ReloadReport};
 use crate::compile::{CompileError, CompileErrors};
 use crate::graph::Graph;
 use crate::project::{LoadedGraph, Project};
-use crate::registry::Registry;
 use crate::render::Renderer;
 use std::path::{Path, PathBuf};
 
@@ -30,6 +29,11 @@ pub(super) fn apply(
     if !kind_files.is_empty() {
         reload_kinds(project, graph, &kind_files, renderer, &mut report);
     }
+    let (group_files, other): (Vec<PathBuf>, Vec<PathBuf>) =
+        other.into_iter().partition(|p| project.groups.watches(p));
+    if !group_files.is_empty() {
+        reload_groups(project, graph, &group_files, &mut report);
+    }
     let mut new_graph = None;
     for path in other {
         if path == graph.path {
@@ -37,7 +41,7 @@ pub(super) fn apply(
                 report.graph_conflict = true;
                 continue;
             }
-            match reload_graph(&project.registry, &path) {
+            match reload_graph(project, &path) {
                 Ok(g) => {
                     new_graph = Some(g);
                     report.graph = true;
@@ -83,7 +87,40 @@ fn reload_kinds(
         .kinds
         .iter()
         .any(|k| graph.graph.nodes.values().any(|n| &n.kind == k));
-    if used && let Err(errors) = check(&graph.graph, registry) {
+    if used && let Err(errors) = check(&graph.graph, project) {
+        report.errors.push(ReloadError::GraphNoLongerCompiles {
+            graph: graph.path.clone(),
+            errors,
+        });
+    }
+}
+
+/// Reloads changed group files (a file in error keeps its group's last good version); a graph
+/// that uses a reloaded group is checked against its new version.
+fn reload_groups(
+    project: &mut Project,
+    graph: &LoadedGraph,
+    files: &[PathBuf],
+    report: &mut ReloadReport,
+) {
+    let r = project.groups.reload(files);
+    report
+        .errors
+        .extend(r.errors.into_iter().map(|(group, why)| ReloadError::Group {
+            why,
+            kinds: vec![crate::graph::group::group_kind(&group)],
+        }));
+    report.groups = r.reloaded;
+    let used = report.groups.iter().any(|g| {
+        let kind = crate::graph::group::group_kind(g);
+        graph.graph.nodes.values().any(|n| n.kind == kind)
+            || graph
+                .graph
+                .groups
+                .values()
+                .any(|inline| inline.nodes.values().any(|n| n.kind == kind))
+    });
+    if used && let Err(errors) = check(&graph.graph, project) {
         report.errors.push(ReloadError::GraphNoLongerCompiles {
             graph: graph.path.clone(),
             errors,
@@ -92,10 +129,10 @@ fn reload_kinds(
 }
 
 /// The graph file's new version, if it loads and compiles.
-fn reload_graph(registry: &Registry, path: &Path) -> Result<Graph, ReloadError> {
+fn reload_graph(project: &Project, path: &Path) -> Result<Graph, ReloadError> {
     let g = crate::graph::load(path)?;
     // A graph that loads but does not compile (a cycle, a wrong link) is not good either.
-    check(&g, registry).map_err(|errors| ReloadError::GraphDoesNotCompile {
+    check(&g, project).map_err(|errors| ReloadError::GraphDoesNotCompile {
         graph: path.to_path_buf(),
         errors,
     })?;
@@ -103,8 +140,13 @@ fn reload_graph(registry: &Registry, path: &Path) -> Result<Graph, ReloadError> 
 }
 
 /// Compiles `graph` to see that it fits the registry; a graph with no output yet is fine.
-fn check(graph: &Graph, registry: &Registry) -> Result<(), CompileErrors> {
-    match crate::compile::compile(graph, registry, &Default::default()) {
+fn check(graph: &Graph, project: &Project) -> Result<(), CompileErrors> {
+    match crate::compile::compile_with(
+        graph,
+        &project.registry,
+        &project.groups,
+        &Default::default(),
+    ) {
         Err(errors) if !matches!(errors.0.as_slice(), [CompileError::NoOutput]) => Err(errors),
         _ => Ok(()),
     }

@@ -44,6 +44,14 @@ pub enum ReloadError {
         graph: PathBuf,
         errors: CompileErrors,
     },
+    /// A group file of the library failed to load; its group keeps its last good version.
+    #[error("{why}")]
+    Group {
+        why: String,
+        /// The kind (`group:NAME`) of the nodes using the group, which keep its last good
+        /// version.
+        kinds: Vec<String>,
+    },
     /// The graph file changed into one that does not load.
     #[error(transparent)]
     GraphFile(#[from] GraphFileError),
@@ -64,7 +72,7 @@ impl ReloadError {
     /// The node kinds the error is about (none: it is about the graph).
     pub fn kinds(&self) -> &[String] {
         match self {
-            ReloadError::Kind { kinds, .. } => kinds,
+            ReloadError::Kind { kinds, .. } | ReloadError::Group { kinds, .. } => kinds,
             _ => &[],
         }
     }
@@ -77,6 +85,8 @@ pub struct ReloadReport {
     pub files: Vec<PathBuf>,
     /// Kinds whose new version replaced the old one.
     pub kinds: Vec<String>,
+    /// Library groups whose new version replaced the old one.
+    pub groups: Vec<String>,
     /// The graph file changed and its new version replaced the old one.
     pub graph: bool,
     /// The graph file changed while the session had unsaved edits: nothing was replaced; the
@@ -91,7 +101,7 @@ pub struct ReloadReport {
 impl ReloadReport {
     /// Whether the next frame can differ from the last one.
     pub fn needs_render(&self) -> bool {
-        !self.kinds.is_empty() || self.graph || !self.assets.is_empty()
+        !self.kinds.is_empty() || !self.groups.is_empty() || self.graph || !self.assets.is_empty()
     }
 
     /// One line: `shaders/util/blend.wgsl: kinds [blend]`.
@@ -104,6 +114,9 @@ impl ReloadReport {
         let mut parts = Vec::new();
         if !self.kinds.is_empty() {
             parts.push(format!("kinds [{}]", self.kinds.join(", ")));
+        }
+        if !self.groups.is_empty() {
+            parts.push(format!("groups [{}]", self.groups.join(", ")));
         }
         if self.graph {
             parts.push("graph".to_string());
@@ -176,6 +189,7 @@ impl Watch {
         let mut folders = vec![
             root.join("shaders"),
             root.join("nodes"),
+            crate::graph::GroupLibrary::folder(&root),
             graph.folder().to_path_buf(),
         ];
         if let Some(s) = scene

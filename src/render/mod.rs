@@ -376,12 +376,16 @@ impl Renderer {
         graph: &LoadedGraph,
         request: &RenderRequest,
     ) -> Result<Plan, RenderError> {
-        compile::compile(&graph.graph, &project.registry, &request.compile_request()).map_err(
-            |errors| RenderError::Compile {
-                graph: graph.path.display().to_string(),
-                errors,
-            },
+        compile::compile_with(
+            &graph.graph,
+            &project.registry,
+            &project.groups,
+            &request.compile_request(),
         )
+        .map_err(|errors| RenderError::Compile {
+            graph: graph.path.display().to_string(),
+            errors,
+        })
     }
 
     /// After a device loss, opens a new device on the first adapter and drops every cache
@@ -465,12 +469,11 @@ impl Renderer {
             outputs,
             ..request.compile_request()
         };
-        let plan = compile::compile(&graph.graph, &project.registry, &asked).map_err(|errors| {
-            RenderError::Compile {
+        let plan = compile::compile_with(&graph.graph, &project.registry, &project.groups, &asked)
+            .map_err(|errors| RenderError::Compile {
                 graph: graph.path.display().to_string(),
                 errors,
-            }
-        })?;
+            })?;
         self.execute(project, graph, request, &plan)?;
         let mut targets = Vec::new();
         for out in &plan.outputs {

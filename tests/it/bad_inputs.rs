@@ -67,7 +67,7 @@ fn cases() -> Vec<Case> {
 /// A temporary project: the repository's folders with the case's overlays and graph.
 fn project_for(case: &Case) -> tempfile::TempDir {
     let tmp = common::temp_project();
-    for sub in ["nodes", "shaders", "assets", "graphs"] {
+    for sub in ["nodes", "shaders", "groups", "assets", "graphs"] {
         let overlay = case.dir.join(sub);
         if overlay.is_dir() {
             common::copy_dir(&overlay, &tmp.path().join(sub));

@@ -53,7 +53,7 @@ const SNAPSHOT_MAX_FAILED_PIXELS: usize = 200;
 
 /// A snapshot of the whole window after the canvas has settled (egui-snarl sizes nodes over a
 /// few frames).
-fn snapshot(h: &mut Harness<'static, EditorApp>, name: &str) {
+pub(crate) fn snapshot(h: &mut Harness<'static, EditorApp>, name: &str) {
     h.run_steps(20);
     let options =
         egui_kittest::SnapshotOptions::new().max_failed_pixels(SNAPSHOT_MAX_FAILED_PIXELS);

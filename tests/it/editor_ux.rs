@@ -475,12 +475,12 @@ fn f_frames_the_selected_node() {
         .look_at(egui::pos2(-3000.0, -3000.0), 0.3);
     h.run_steps(2);
     h.state_mut()
-        .canvas_action(CanvasAction::Focus("flow".to_string()));
-    let node = h.state().doc().graph().nodes["flow"].pos;
+        .canvas_action(CanvasAction::Focus("strokes".to_string()));
+    let node = h.state().doc().graph().nodes["strokes"].pos;
     let graph = h.state().doc().graph().clone();
     h.state_mut()
         .canvas_mut()
-        .frame_nodes(&graph, &["flow".to_string()]);
+        .frame_nodes(&graph, &["strokes".to_string()]);
     h.run_steps(3);
     let canvas = h.state().canvas();
     let screen = canvas.screen_rect().expect("drawn");

@@ -168,6 +168,9 @@ fn colourfulness(image: &image::RgbaImage) -> (usize, usize) {
 fn tensors_and_flow_show_as_colour_wheels_in_the_viewer_and_thumbnails() {
     let (mut h, _d) = open("graphs/oil.ron");
     h.run_steps(3);
+    // The tensors are inside the oil graphs' shared stroke_flow group: in it, read-only.
+    assert!(h.state_mut().enter_group("stroke_flow"));
+    h.run_steps(3);
     for (node, socket, mode) in [
         ("tensor_blur", "tensor", ViewMode::Tensor),
         ("flow", "flow", ViewMode::Flow),

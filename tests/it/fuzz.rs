@@ -539,7 +539,9 @@ fn shipped_graphs_and_scenes_load_before_mutation() {
     for f in graphs {
         let text = std::str::from_utf8(&f.bytes).unwrap();
         let g = atelier::graph::from_ron_str(text, &f.name).unwrap();
-        compile(&g, &project().registry, &Request::default()).unwrap();
+        let project = project();
+        atelier::compile::compile_with(&g, &project.registry, &project.groups, &Request::default())
+            .unwrap();
     }
     let scenes = shipped("assets/scenes", "gltf");
     assert!(scenes.iter().any(|f| f.name.ends_with(".glb")));

@@ -5,8 +5,9 @@ use super::{
     CanvasAction, DroppedWire, FAR_ZOOM, NodeDecor, OUTPUT_PIN_ROOM, PinRects, socket_color,
 };
 use crate::editor::palette;
+use crate::graph::group::Kinds;
 use crate::graph::{Frame, Graph, SocketRef};
-use crate::registry::{Registry, SocketType};
+use crate::registry::SocketType;
 use egui::{Color32, Pos2, Rect, Stroke, Ui, emath::TSTransform};
 use egui_snarl::ui::{AnyPins, PinInfo, SnarlPin, SnarlStyle, SnarlViewer};
 use egui_snarl::{InPin, InPinId, NodeId, OutPin, OutPinId, Snarl};
@@ -38,7 +39,7 @@ pub(super) struct Viewer<'a> {
     pub(super) requested_view: Option<TSTransform>,
     pub(super) pins: PinRects,
     pub(super) graph: &'a Graph,
-    pub(super) registry: &'a Registry,
+    pub(super) registry: Kinds<'a>,
     pub(super) decor: &'a NodeDecor,
     pub(super) search: &'a mut String,
     pub(super) actions: Vec<CanvasAction>,
@@ -125,8 +126,13 @@ const FAR_TITLE_WIDTH: f32 = 330.0;
 impl SnarlViewer<String> for Viewer<'_> {
     fn title(&mut self, node: &String) -> String {
         match self.graph.nodes.get(node) {
-            Some(n) if &n.kind != node => format!("{node} ({})", n.kind),
-            _ => node.clone(),
+            Some(n) => match crate::graph::group::group_name(&n.kind) {
+                Some(group) if group == node => format!("{node} (group)"),
+                Some(group) => format!("{node} (group {group})"),
+                None if &n.kind != node => format!("{node} ({})", n.kind),
+                None => node.clone(),
+            },
+            None => node.clone(),
         }
     }
 

@@ -29,7 +29,7 @@ pub fn graph(text: &str) -> Graph {
 /// test may break.
 pub fn temp_project() -> tempfile::TempDir {
     let dir = tempfile::tempdir().expect("temp dir");
-    for sub in ["nodes", "shaders", "graphs", "assets"] {
+    for sub in ["nodes", "shaders", "groups", "graphs", "assets"] {
         copy_dir(&root().join(sub), &dir.path().join(sub));
     }
     dir
