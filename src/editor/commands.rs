@@ -535,17 +535,27 @@ impl EditorApp {
         if ids.is_empty() {
             return None;
         }
-        let text = edit::copy(self.doc.graph(), ids);
+        let text = edit::copy_with_groups(self.doc.graph(), &self.doc.root().groups, ids);
         self.clipboard = Some(text.clone());
         Some(text)
     }
 
     /// Pastes clipboard text (from this or another window) 40 points down and right.
     pub fn paste(&mut self, text: &str) -> Vec<String> {
-        self.apply(None, |g, _| {
-            edit::paste(g, text, (40.0, 40.0)).map_err(String::from)
-        })
-        .unwrap_or_default()
+        let pasted = self.doc.try_edit_with_groups(None, |g, groups| {
+            edit::paste_with_groups(g, groups, text, (40.0, 40.0)).map_err(String::from)
+        });
+        match pasted {
+            Ok(ids) => {
+                self.refusal = None;
+                self.changed();
+                ids
+            }
+            Err(why) => {
+                self.refuse(why);
+                Vec::new()
+            }
+        }
     }
 
     /// Applies what the canvas reports (tests drive the editor through this too).

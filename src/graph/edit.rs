@@ -291,10 +291,46 @@ pub struct Clipboard {
     pub nodes: BTreeMap<String, Node>,
     #[serde(default)]
     pub links: Vec<Link>,
+    /// The inline groups the nodes use (directly or through other groups), so a group node
+    /// pasted into another graph brings its definition.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub groups: BTreeMap<String, super::Group>,
 }
 
-/// The selected nodes and the links between them as clipboard text.
+/// The selected nodes and the links between them as clipboard text (with the graph's own
+/// inline groups).
 pub fn copy(graph: &Graph, ids: &[String]) -> String {
+    copy_with_groups(graph, &graph.groups, ids)
+}
+
+/// The inline groups of `groups` that `nodes` use, directly or through other groups.
+fn groups_used(
+    nodes: &BTreeMap<String, Node>,
+    groups: &BTreeMap<String, super::Group>,
+) -> BTreeMap<String, super::Group> {
+    let mut used = BTreeMap::new();
+    let mut todo: Vec<&Node> = nodes.values().collect();
+    while let Some(n) = todo.pop() {
+        let Some(name) = super::group::group_name(&n.kind) else {
+            continue;
+        };
+        if used.contains_key(name) {
+            continue;
+        }
+        if let Some(g) = groups.get(name) {
+            used.insert(name.to_string(), g.clone());
+            todo.extend(g.nodes.values());
+        }
+    }
+    used
+}
+
+/// [`copy`] of nodes shown apart from the graph holding the groups (inside a group).
+pub fn copy_with_groups(
+    graph: &Graph,
+    groups: &BTreeMap<String, super::Group>,
+    ids: &[String],
+) -> String {
     let chosen: BTreeSet<&String> = ids.iter().collect();
     let clip = Clipboard {
         nodes: graph
@@ -309,6 +345,11 @@ pub fn copy(graph: &Graph, ids: &[String]) -> String {
             .filter(|l| chosen.contains(&l.from().node) && chosen.contains(&l.to().node))
             .cloned()
             .collect(),
+        groups: BTreeMap::new(),
+    };
+    let clip = Clipboard {
+        groups: groups_used(&clip.nodes, groups),
+        ..clip
     };
     // The struct name makes the text recognisable as Atelier nodes wherever it is pasted.
     ron::ser::to_string_pretty(&clip, ron::ser::PrettyConfig::default().struct_names(true))
@@ -318,15 +359,63 @@ pub fn copy(graph: &Graph, ids: &[String]) -> String {
 /// Pastes clipboard text: every node gets a new id (the old id as the base) and moves by
 /// `offset`; links among the pasted nodes follow them. Returns the new ids.
 pub fn paste(graph: &mut Graph, text: &str, offset: (f32, f32)) -> Result<Vec<String>, EditError> {
+    let mut groups = std::mem::take(&mut graph.groups);
+    let pasted = paste_with_groups(graph, &mut groups, text, offset);
+    graph.groups = groups;
+    pasted
+}
+
+/// [`paste`] into nodes shown apart from the graph holding the groups (inside a group). The
+/// clipboard's groups join `groups`: one already there and the same is shared, one of the
+/// same name but different is added under a new name, and the pasted nodes use that.
+pub fn paste_with_groups(
+    graph: &mut Graph,
+    groups: &mut BTreeMap<String, super::Group>,
+    text: &str,
+    offset: (f32, f32),
+) -> Result<Vec<String>, EditError> {
     let clip: Clipboard =
         ron::from_str(text.trim()).map_err(|source| EditError::NotNodes { source })?;
     if clip.nodes.is_empty() {
         return Err(EditError::EmptyClipboard);
     }
+    // Each clipboard group under the name it takes here, compared after the groups it uses
+    // took theirs (one round per level of nesting).
+    let rename_kinds = |group: &super::Group, names: &BTreeMap<String, String>| {
+        let mut group = group.clone();
+        for n in group.nodes.values_mut() {
+            n.kind = renamed_kind(&n.kind, names);
+        }
+        group
+    };
+    let mut group_names: BTreeMap<String, String> =
+        clip.groups.keys().map(|n| (n.clone(), n.clone())).collect();
+    for _ in 0..=clip.groups.len() {
+        let mut next = BTreeMap::new();
+        for (name, group) in &clip.groups {
+            let here = rename_kinds(group, &group_names);
+            let free = |c: &String| groups.get(c).is_none_or(|g| *g == here);
+            let chosen = std::iter::once(name.clone())
+                .chain((2..).map(|n| format!("{name}_{n}")))
+                .find(free)
+                .unwrap_or_else(|| name.clone());
+            next.insert(name.clone(), chosen);
+        }
+        if next == group_names {
+            break;
+        }
+        group_names = next;
+    }
+    for (name, group) in &clip.groups {
+        groups
+            .entry(group_names[name].clone())
+            .or_insert_with(|| rename_kinds(group, &group_names));
+    }
     let mut renamed = BTreeMap::new();
     for (old, node) in clip.nodes {
         let id = unique_id(graph, &old);
         let mut node = node;
+        node.kind = renamed_kind(&node.kind, &group_names);
         node.pos = (node.pos.0 + offset.0, node.pos.1 + offset.1);
         graph.nodes.insert(id.clone(), node);
         renamed.insert(old, id);
@@ -340,6 +429,14 @@ pub fn paste(graph: &mut Graph, text: &str, offset: (f32, f32)) -> Result<Vec<St
         }
     }
     Ok(renamed.into_values().collect())
+}
+
+/// A kind with its group renamed as `names` says (other kinds as they are).
+fn renamed_kind(kind: &str, names: &BTreeMap<String, String>) -> String {
+    match super::group::group_name(kind).and_then(|g| names.get(g)) {
+        Some(name) => super::group::group_kind(name),
+        None => kind.to_string(),
+    }
 }
 
 /// A frame around the given nodes (or at `pos` when there are none), named and coloured.

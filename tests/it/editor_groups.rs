@@ -92,6 +92,11 @@ fn group_enter_leave_and_ungroup_from_the_keyboard_with_undo() {
         h.state().thumbnail_image("group").is_some(),
         "the group node has a thumbnail"
     );
+    // Saved, the group is in the file and loads as it was.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    h.run_steps(3);
+    let saved = atelier::graph::load(h.state().doc().path()).expect("saved graph loads");
+    assert_eq!(&saved, h.state().doc().root());
     // Tab on the selected group node enters it; the breadcrumb says where the canvas is.
     select(&mut h, &["group"]);
     h.key_press(egui::Key::Tab);

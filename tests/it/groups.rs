@@ -500,3 +500,45 @@ fn make_group_then_ungroup_keeps_the_plan_and_the_graph() {
     graph::regroup::ungroup(&mut g, &groups, &project.groups, &made.node).unwrap();
     assert_eq!(g, loaded.graph);
 }
+
+#[test]
+fn copied_group_nodes_bring_their_groups_and_a_clash_is_renamed() {
+    let source = common::graph(NESTED);
+    let text = graph::edit::copy(&source, &["double".to_string()]);
+    // Into a graph whose own `soft` is something else.
+    let mut target = common::graph(
+        r#"Graph(format: 1, nodes: {}, links: [], groups: {"soft": (nodes: {"c": (kind: "constant")})})"#,
+    );
+    let ids = graph::edit::paste(&mut target, &text, (0.0, 0.0)).unwrap();
+    assert_eq!(ids, ["double"]);
+    assert_eq!(
+        target.groups.keys().collect::<Vec<_>>(),
+        ["double", "soft", "soft_2"]
+    );
+    assert_eq!(
+        target.groups["soft"].nodes.keys().collect::<Vec<_>>(),
+        ["c"]
+    );
+    assert_eq!(target.groups["soft_2"], source.groups["soft"]);
+    assert!(
+        target.groups["double"]
+            .nodes
+            .values()
+            .all(|n| n.kind == "group:soft_2")
+    );
+    // It flattens to what the source's node flattens to.
+    let project = common::project();
+    let mut both = source.clone();
+    both.nodes.retain(|id, _| id == "double");
+    both.links.clear();
+    both.exposed.clear();
+    let a = graph::flatten(&both, &project.groups).unwrap().graph.nodes;
+    let b = graph::flatten(&target, &project.groups)
+        .unwrap()
+        .graph
+        .nodes;
+    assert_eq!(a, b);
+    // Pasting again shares the groups already there.
+    graph::edit::paste(&mut target, &text, (40.0, 40.0)).unwrap();
+    assert_eq!(target.groups.len(), 3);
+}
