@@ -1,6 +1,6 @@
 // The scene pass: rasterizes the glTF scene into the G-buffer (entry `fs_surface`) with the
-// painterly material of thesis chapter 4, and the four signed control maps of thesis
-// Table 6.1 (entry `fs_control`).
+// painterly material of thesis chapter 4, the four signed control maps of thesis Table 6.1
+// (entry `fs_control`) and the screen-space motion to the previous frame (entry `fs_motion`).
 #import atelier::color::luma
 #import atelier::noise::simplex3
 #import atelier::painterly::{lit_area, shade_area, diffuse_control, cangiante, dilute, shade_override, shade_wrap, blinn, ward, diffuse_highlight, MAX_HIGHLIGHT}
@@ -39,6 +39,10 @@ struct Frame {
     override_mixes: vec4<f32>,
     // x: specular transparency, y: its mix.
     override_specular: vec4<f32>,
+    // The camera one frame earlier (the motion target).
+    prev_clip_from_world: mat4x4<f32>,
+    // xy: the pass's size in pixels.
+    viewport: vec4<f32>,
 };
 
 struct LightSample {
@@ -94,6 +98,8 @@ struct Object {
     normal_map: vec4<f32>,
     // x: alpha cut-off (negative: opaque)
     alpha: vec4<f32>,
+    // The mesh's placement one frame earlier (the motion target).
+    prev_world_from_mesh: mat4x4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -177,6 +183,9 @@ struct VertexOut {
     @location(5) edge: vec4<f32>,
     @location(6) abstraction: vec4<f32>,
     @location(7) object_position: vec3<f32>,
+    // The vertex in clip space now and one frame earlier (the motion target).
+    @location(8) clip_now: vec4<f32>,
+    @location(9) clip_before: vec4<f32>,
 };
 
 // The key light's shadow map: positions only.
@@ -199,6 +208,8 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.edge = v.edge;
     out.abstraction = v.abstraction;
     out.object_position = v.position;
+    out.clip_now = out.clip;
+    out.clip_before = frame.prev_clip_from_world * object.prev_world_from_mesh * vec4<f32>(v.position, 1.0);
     return out;
 }
 
@@ -387,6 +398,20 @@ fn fs_control(in: VertexOut) -> Control {
         discard;
     }
     return controls(in);
+}
+
+// Where the surface under a pixel was one frame earlier, relative to the pixel, in pixels
+// (x right, y down); a: 1 on objects. Background pixels keep the clear value (zero).
+@fragment
+fn fs_motion(in: VertexOut) -> @location(0) vec4<f32> {
+    if (cut_out(surface_albedo(in.uv).a)) {
+        discard;
+    }
+    let now = in.clip_now.xy / in.clip_now.w;
+    let w = max(in.clip_before.w, 1e-6);
+    let before = in.clip_before.xy / w;
+    let pixels = (before - now) * 0.5 * frame.viewport.xy * vec2<f32>(1.0, -1.0);
+    return vec4<f32>(pixels, 0.0, 1.0);
 }
 
 #ifdef PROXY

@@ -87,6 +87,7 @@ pub(super) fn run(project: Option<&Path>, args: &RenderArgs) -> anyhow::Result<E
         target: args.target.clone(),
         scene: args.scene.clone(),
         exposed: preset.map(|(_, p)| p.values).unwrap_or_default(),
+        frame_interval: 1.0 / args.fps,
         ..Default::default()
     };
     let mut renderer = Renderer::new_headless()?;

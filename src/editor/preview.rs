@@ -179,6 +179,7 @@ impl EditorApp {
             timing: Timing::Gpu,
             camera: self.orbit_camera(),
             time: self.panels.timeline.time,
+            frame_interval: 1.0 / self.panels.timeline.fps.max(1e-3),
         }
     }
 

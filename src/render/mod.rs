@@ -82,7 +82,13 @@ pub struct RenderRequest {
     pub camera: Option<scene::Camera>,
     /// Scene time in seconds: the pose of a glTF animation (`frame / fps` for a sequence).
     pub time: f32,
+    /// Seconds between frames (`1 / fps`): the scene's `motion` target is the motion from
+    /// `time - frame_interval` to `time`.
+    pub frame_interval: f32,
 }
+
+/// One frame at 24 fps, the frame rate `render --frames` defaults to.
+pub const DEFAULT_FRAME_INTERVAL: f32 = 1.0 / 24.0;
 
 impl Default for RenderRequest {
     fn default() -> Self {
@@ -96,6 +102,7 @@ impl Default for RenderRequest {
             timing: Timing::Off,
             camera: None,
             time: 0.0,
+            frame_interval: DEFAULT_FRAME_INTERVAL,
         }
     }
 }

@@ -122,8 +122,16 @@ impl Renderer {
                 cached.gpu.set_clip(clip);
                 cached.base.rig.clip = clip;
                 cached.applied.rig.clip = clip;
-                let animated = cached.gpu.pose(&self.ctx, request.time, cached.camera);
-                cached.gpu.camera = request.camera.unwrap_or(animated);
+                let (now, before) = cached.gpu.pose(
+                    &self.ctx,
+                    request.time,
+                    request.frame_interval,
+                    cached.camera,
+                );
+                // A camera given by the request (the editor's orbit) does not move between
+                // frames.
+                cached.gpu.camera = request.camera.unwrap_or(now);
+                cached.gpu.prev_camera = request.camera.unwrap_or(before);
             }
             Ok(Some(path))
         }

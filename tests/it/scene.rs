@@ -1645,3 +1645,150 @@ fn position_morph_targets_deform_the_mesh_by_their_weights() {
         "the morph weights did not change the picture"
     );
 }
+
+/// The scene's `motion` target at `time` (and its linear depth), rendered through the
+/// framework graph on `scene` at `size`.
+fn motion_and_depth(
+    scene: &str,
+    time: f32,
+    interval: f32,
+    size: (u32, u32),
+) -> (Vec<f32>, Vec<f32>) {
+    let project = common::project();
+    let loaded = project.load_graph("graphs/framework.ron").unwrap();
+    let mut renderer = Renderer::new_headless().unwrap();
+    let mut read = |target: &str| {
+        let request = RenderRequest {
+            width: size.0,
+            height: size.1,
+            target: Some(SocketRef::parse(target).unwrap()),
+            scene: Some(common::root().join(scene)),
+            time,
+            frame_interval: interval,
+            ..Default::default()
+        };
+        let r = renderer.render(&project, &loaded, &request).unwrap();
+        assert_eq!(r.image.non_finite_count(), 0, "{target}");
+        r.image.data
+    };
+    (read("scene.motion"), read("scene.depth"))
+}
+
+#[test]
+fn a_still_scene_has_no_motion() {
+    let (motion, _) = motion_and_depth("assets/scenes/still_life.gltf", 0.5, 1.0 / 24.0, (96, 54));
+    let covered = motion.chunks_exact(4).filter(|p| p[3] == 1.0).count();
+    assert!(covered > 1000, "{covered} object pixels");
+    // Both positions go through the same matrices; what is left is the GPU's rounding of two
+    // products (3.5e-5 px measured on lavapipe).
+    let largest = motion
+        .chunks_exact(4)
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .fold(0.0f32, f32::max);
+    assert!(largest < 1e-3, "{largest} px of motion in a still scene");
+}
+
+/// The motion of every object pixel of the animated still life (the sphere bounces, the box
+/// turns, the camera dollies) against an f64 reference: the pixel's surface point from its
+/// depth and the camera now, moved back by its object's rigid motion and projected with the
+/// camera one frame earlier.
+#[test]
+fn motion_is_the_rigid_and_camera_motion_to_the_previous_frame() {
+    use glam::{DMat4, DVec3, DVec4};
+    let (w, h) = (192u32, 108u32);
+    let (time, interval) = (0.5f32, 1.0f32 / 24.0);
+    let (motion, depth) = motion_and_depth(
+        "assets/scenes/still_life_animated.gltf",
+        time,
+        interval,
+        (w, h),
+    );
+    let scene = animated();
+    let camera_node = scene.camera_node.expect("the file's camera");
+    let (now, before) = (scene.rig.pose(time), scene.rig.pose(time - interval));
+    let aspect = f64::from(w) / f64::from(h);
+    let camera = |pose: &[glam::Mat4]| {
+        let world_from_camera = pose[camera_node].as_dmat4();
+        let yfov = f64::from(scene.camera.yfov);
+        let proj = DMat4::perspective_rh(
+            yfov,
+            aspect,
+            f64::from(scene.camera.znear),
+            f64::from(scene.camera.zfar),
+        );
+        (world_from_camera, proj * world_from_camera.inverse())
+    };
+    let (world_from_camera, _) = camera(&now);
+    let (_, clip_before) = camera(&before);
+    let tan = (f64::from(scene.camera.yfov) / 2.0).tan();
+    // Each object's rigid motion back one frame: static objects, the sphere and the box.
+    let mut candidates = vec![("static", DMat4::IDENTITY)];
+    for name in ["sphere", "box"] {
+        let node = scene
+            .meshes
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap()
+            .node
+            .unwrap();
+        let back = before[node].as_dmat4() * now[node].as_dmat4().inverse();
+        candidates.push((name, back));
+    }
+    let mut matched = std::collections::BTreeMap::<&str, usize>::new();
+    let mut worst = 0.0f64;
+    let depth_at = |x: u32, y: u32| f64::from(depth[((y * w + x) * 4) as usize]);
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let i = ((y * w + x) * 4) as usize;
+            if motion[i + 3] != 1.0 {
+                continue;
+            }
+            // Away from silhouettes, where a pixel's depth and motion come from one surface.
+            let d = depth_at(x, y);
+            let edge = [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)]
+                .iter()
+                .any(|&(a, b)| (depth_at(a, b) - d).abs() > 0.02 * d);
+            if edge {
+                continue;
+            }
+            let ndc_x = (f64::from(x) + 0.5) / f64::from(w) * 2.0 - 1.0;
+            let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(h) * 2.0;
+            let view = DVec3::new(ndc_x * d * tan * aspect, ndc_y * d * tan, -d);
+            let world = world_from_camera.transform_point3(view);
+            let gpu = (f64::from(motion[i]), f64::from(motion[i + 1]));
+            let expected = |back: &DMat4| {
+                let p = clip_before * DVec4::from((back.transform_point3(world), 1.0));
+                let (px, py) = (
+                    (p.x / p.w + 1.0) / 2.0 * f64::from(w),
+                    (1.0 - p.y / p.w) / 2.0 * f64::from(h),
+                );
+                (px - (f64::from(x) + 0.5), py - (f64::from(y) + 0.5))
+            };
+            let (name, error) = candidates
+                .iter()
+                .map(|(name, back)| {
+                    let e = expected(back);
+                    (*name, (e.0 - gpu.0).hypot(e.1 - gpu.1))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            worst = worst.max(error);
+            *matched.entry(name).or_default() += 1;
+        }
+    }
+    // Every pixel's motion is its object's to within the depth target's precision, and the
+    // camera dolly moves even the static objects.
+    assert!(worst < 0.05, "worst error {worst} px; matched {matched:?}");
+    assert!(
+        matched["static"] > 2000 && matched["sphere"] > 100 && matched["box"] > 100,
+        "{matched:?}"
+    );
+    let largest_static = motion
+        .chunks_exact(4)
+        .map(|p| p[0].hypot(p[1]))
+        .fold(0.0f32, f32::max);
+    assert!(
+        largest_static > 0.2,
+        "the dolly moves the picture: {largest_static} px"
+    );
+}

@@ -30,6 +30,8 @@ fn frame_uniform(
     let aspect = size.0 as f32 / size.1.max(1) as f32;
     let view = camera.view();
     let proj = camera.projection(aspect);
+    let before = scene.prev_camera;
+    let prev_clip_from_world = before.projection(aspect) * before.view();
     // Without KHR lights: a default key light above and to the left of the camera, so the
     // visible side is lit.
     let intensity = param_f32(params, "light_intensity", 1.0);
@@ -132,6 +134,8 @@ fn frame_uniform(
             0.0,
             0.0,
         ],
+        prev_clip_from_world: prev_clip_from_world.to_cols_array_2d(),
+        viewport: [size.0 as f32, size.1 as f32, 0.0, 0.0],
     };
     (frame, shadows)
 }

@@ -53,11 +53,15 @@ pub struct SceneGpu {
     meshes: Vec<GpuMesh>,
     bounds: (Vec3, Vec3),
     pub camera: super::Camera,
+    /// The camera one frame earlier (the motion target); the same as `camera` when it does
+    /// not move.
+    pub prev_camera: super::Camera,
     lights: Vec<super::Light>,
     rig: super::animation::Rig,
     camera_node: Option<usize>,
-    /// The time the object uniforms hold the pose of (`None`: the rest pose).
-    posed_at: Option<f32>,
+    /// The time and frame interval the object uniforms hold the pose of (`None`: the rest
+    /// pose).
+    posed_at: Option<(f32, f32)>,
     /// The material features the scene uses: its shader variant.
     pub features: SceneFeatures,
     /// Changes whenever what the scene pass draws changes besides the frame uniform (another
@@ -181,6 +185,7 @@ impl SceneGpu {
             bounds: scene.bounds,
             features: SceneFeatures::of(scene),
             camera: scene.camera,
+            prev_camera: scene.camera,
             lights: scene
                 .lights
                 .iter()
@@ -264,7 +269,7 @@ impl SceneGpu {
             self.rig.clip = clip;
             // Posed again at the next render, even at the same time and even when the new
             // clip moves nothing (its rest pose replaces the old clip's).
-            self.posed_at = Some(f32::NAN);
+            self.posed_at = Some((f32::NAN, f32::NAN));
         }
     }
 
@@ -278,20 +283,23 @@ impl SceneGpu {
         self.rig.duration()
     }
 
-    /// Poses the animated scene at `time` (seconds): rewrites the matrices of the meshes'
-    /// object uniforms, and returns the file camera at that time (`rest`: the file's
-    /// camera, for a camera that is not animated or not from the file).
+    /// Poses the animated scene at `time` (seconds), and one frame earlier (`interval`
+    /// seconds before: the motion target's previous frame): rewrites the matrices of the
+    /// meshes' object uniforms, and returns the file camera at both times (`rest`: the
+    /// file's camera, for a camera that is not animated or not from the file).
     pub fn pose(
         &mut self,
         ctx: &Context,
         time: f32,
+        interval: f32,
         rest: crate::scene::Camera,
-    ) -> crate::scene::Camera {
+    ) -> (crate::scene::Camera, crate::scene::Camera) {
         if !self.rig.is_animated() && self.posed_at.is_none() {
-            return rest;
+            return (rest, rest);
         }
         let world = self.rig.pose(time);
-        if self.posed_at != Some(time) {
+        let before = self.rig.pose(time - interval);
+        if self.posed_at != Some((time, interval)) {
             let weights = self.rig.weights(time);
             for mesh in &self.meshes {
                 let Some(m) = &mesh.morph else {
@@ -311,6 +319,12 @@ impl SceneGpu {
                 ];
                 ctx.queue
                     .write_buffer(&mesh.uniform, 0, bytemuck::cast_slice(&matrices));
+                let earlier = mesh.node.and_then(|n| before.get(n)).unwrap_or(m);
+                ctx.queue.write_buffer(
+                    &mesh.uniform,
+                    uniforms::PREV_WORLD_OFFSET,
+                    bytemuck::cast_slice(&earlier.to_cols_array_2d()),
+                );
             }
             // KHR lights move with their nodes: the light looks down the node's -Z.
             for light in &mut self.lights {
@@ -322,16 +336,17 @@ impl SceneGpu {
                         .unwrap_or(glam::Vec3::NEG_Z);
                 }
             }
-            self.posed_at = Some(time);
+            self.posed_at = Some((time, interval));
             self.generation += 1;
         }
-        match self.camera_node.and_then(|n| world.get(n)) {
+        let camera_at = |pose: &[glam::Mat4]| match self.camera_node.and_then(|n| pose.get(n)) {
             Some(m) => crate::scene::Camera {
                 world_from_camera: *m,
                 ..rest
             },
             None => rest,
-        }
+        };
+        (camera_at(&world), camera_at(&before))
     }
 }
 

@@ -36,6 +36,10 @@ pub(super) struct FrameUniform {
     pub(super) override_mixes: [f32; 4],
     /// x: specular transparency, y: its mix.
     pub(super) override_specular: [f32; 4],
+    /// The camera one frame earlier (the motion target).
+    pub(super) prev_clip_from_world: [[f32; 4]; 4],
+    /// xy: the pass's size in pixels.
+    pub(super) viewport: [f32; 4],
 }
 
 /// Side of the key light's shadow map for a scene pass of `size` at `tier`, within the
@@ -95,7 +99,13 @@ pub(super) struct ObjectUniform {
     normal_map: [f32; 4],
     /// x: alpha cut-off (negative: opaque)
     alpha: [f32; 4],
+    /// The mesh's placement one frame earlier (the motion target).
+    prev_world_from_mesh: [[f32; 4]; 4],
 }
+
+/// Where in the object uniform the previous placement lies (the pose rewrites it).
+pub(super) const PREV_WORLD_OFFSET: u64 =
+    std::mem::offset_of!(ObjectUniform, prev_world_from_mesh) as u64;
 
 pub(super) fn param_f32(params: &BTreeMap<String, ParamValue>, name: &str, default: f32) -> f32 {
     params
@@ -246,6 +256,7 @@ pub(super) fn object_uniform(mesh: &Mesh, material: &Material) -> ObjectUniform 
             f32::from(u8::from(p.invert_v)),
         ],
         alpha: [material.alpha_cutoff.unwrap_or(-1.0), 0.0, 0.0, 0.0],
+        prev_world_from_mesh: mesh.world_from_mesh.to_cols_array_2d(),
     }
 }
 
