@@ -52,6 +52,10 @@ pub struct RenderArgs {
     /// The print resolution written into a PNG, in dots per inch (e.g. 300).
     #[arg(long, value_parser = crate::image_io::parse_dpi)]
     dpi: Option<f64>,
+    /// Also write the scene's motion target (screen-space motion to the previous frame, in
+    /// pixels) to this EXR; with --frames, a pattern such as motion_####.exr.
+    #[arg(long, conflicts_with = "all_targets")]
+    motion: Option<PathBuf>,
 }
 
 /// Parses a frame rate in (0, 1000].
@@ -104,6 +108,10 @@ pub(super) fn run(project: Option<&Path>, args: &RenderArgs) -> anyhow::Result<E
             bits: args.bit_depth,
             dpi: args.dpi,
         },
+        motion: match &args.motion {
+            Some(path) => Some((motion_target(&project, &loaded)?, path.clone())),
+            None => None,
+        },
     };
     match args.frames {
         Some(range) => {
@@ -137,7 +145,46 @@ fn check_output(args: &RenderArgs) -> anyhow::Result<()> {
             output.display()
         );
     }
+    if let Some(motion) = &args.motion {
+        crate::image_io::check_output_path(motion)?;
+        if !motion
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+        {
+            bail!(
+                "{}: --motion writes signed motion in pixels, which only an EXR keeps; name a .exr file",
+                motion.display()
+            );
+        }
+        if args.frames.is_some() {
+            crate::sequence::check_pattern(motion).map_err(|e| anyhow!("--motion: {e}"))?;
+        }
+    }
     Ok(())
+}
+
+/// The `motion` socket of the graph's scene node (the first, by path, inside groups too).
+fn motion_target(project: &Project, loaded: &LoadedGraph) -> anyhow::Result<SocketRef> {
+    let flat = crate::graph::flatten(&loaded.graph, &project.groups).map_err(|errors| {
+        let text: Vec<String> = errors.iter().map(ToString::to_string).collect();
+        anyhow!("{}: {}", loaded.path.display(), text.join("; "))
+    })?;
+    flat.graph
+        .nodes
+        .iter()
+        .find(|(_, n)| {
+            project
+                .registry
+                .get(&n.kind)
+                .is_some_and(|k| k.desc.builtin == Some(crate::registry::Builtin::Scene))
+        })
+        .map(|(id, _)| SocketRef::new(id.clone(), "motion"))
+        .ok_or_else(|| {
+            anyhow!(
+                "--motion: {} has no scene node, so nothing in it moves",
+                loaded.path.display()
+            )
+        })
 }
 
 /// The graph to render: GRAPH, else the one the preset names.
@@ -159,6 +206,8 @@ struct Job<'a> {
     all_targets: bool,
     /// Bit depth and print resolution of PNG output.
     png: crate::image_io::PngOptions,
+    /// The scene's motion target and where it goes beside each image (`--motion`).
+    motion: Option<(SocketRef, PathBuf)>,
 }
 
 /// What [`render_to`] wrote.
@@ -193,6 +242,32 @@ fn render_to(
     Ok(Written::Image(Box::new(rendered)))
 }
 
+/// Writes the scene's motion target of `request` to `path`, when `--motion` asks for it.
+fn write_motion(
+    renderer: &mut Renderer,
+    job: &Job,
+    request: &RenderRequest,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let Some((target, _)) = &job.motion else {
+        return Ok(());
+    };
+    let asked = RenderRequest {
+        target: Some(target.clone()),
+        ..request.clone()
+    };
+    let motion = renderer
+        .render(job.project, job.loaded, &asked)
+        .map_err(|e| anyhow!("{e}{}", registry_notes(job.project)))?;
+    crate::image_io::write_image_with(
+        path,
+        &motion.image,
+        motion.socket_type,
+        &crate::image_io::PngOptions::default(),
+    )?;
+    Ok(())
+}
+
 /// One image (or multi-layer EXR), then a line saying what was rendered where.
 fn render_one(
     renderer: &mut Renderer,
@@ -200,7 +275,11 @@ fn render_one(
     request: &RenderRequest,
     output: &Path,
 ) -> anyhow::Result<()> {
-    let rendered = match render_to(renderer, job, request, output)? {
+    let written = render_to(renderer, job, request, output)?;
+    if let Some((_, motion)) = &job.motion {
+        write_motion(renderer, job, request, motion)?;
+    }
+    let rendered = match written {
         Written::Layers(names) => {
             eprintln!(
                 "wrote {} ({} layers: {})",
@@ -233,6 +312,12 @@ fn render_one(
         rendered.plan.culled.len(),
         output.display()
     );
+    if let Some((target, motion)) = &job.motion {
+        eprintln!(
+            "wrote {} ({target}: pixels to the previous frame)",
+            motion.display()
+        );
+    }
     Ok(())
 }
 
@@ -261,6 +346,11 @@ fn render_sequence(
         request.time = crate::sequence::time_of(frame, fps);
         render_to(renderer, job, &request, &path)
             .map_err(|e| anyhow!("frame {frame} ({}): {e}", path.display()))?;
+        if let Some((_, pattern)) = &job.motion {
+            let motion = crate::sequence::frame_path(pattern, frame);
+            write_motion(renderer, job, &request, &motion)
+                .map_err(|e| anyhow!("frame {frame} ({}): {e}", motion.display()))?;
+        }
         bar.set_message(path.display().to_string());
         bar.inc(1);
     }

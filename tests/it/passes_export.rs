@@ -210,3 +210,89 @@ fn a_sequence_gives_different_frames_and_each_frame_the_same_bytes_in_any_chunk(
     assert_eq!(out.status.code(), Some(2), "clap refuses the range");
     assert!(String::from_utf8_lossy(&out.stderr).contains("the last frame comes before the first"));
 }
+
+/// `render --frames … --motion PATTERN` writes each frame's scene motion beside it, the same
+/// bytes as the motion target of that frame rendered on its own; a PNG or a graph without a
+/// scene is refused before anything is written.
+#[test]
+fn a_sequence_writes_the_motion_target_beside_its_frames() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = |args: &[&str]| {
+        let mut all = vec![
+            "render",
+            "graphs/watercolor.ron",
+            "--scene",
+            "assets/scenes/still_life_animated.gltf",
+            "--size",
+            "96x54",
+        ];
+        all.extend_from_slice(args);
+        atelier(&all)
+    };
+    let shot = dir.path().join("shot_##.png");
+    let motion = dir.path().join("motion_##.exr");
+    let out = run(&[
+        "--frames",
+        "5..6",
+        "-o",
+        shot.to_str().unwrap(),
+        "--motion",
+        motion.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sequence = std::fs::read(dir.path().join("motion_06.exr")).expect("motion written");
+    let alone = dir.path().join("alone.exr");
+    let out = run(&[
+        "--target",
+        "scene.motion",
+        "--frames",
+        "6",
+        "-o",
+        dir.path().join("alone_#.exr").to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::rename(dir.path().join("alone_6.exr"), &alone).unwrap();
+    assert!(sequence == std::fs::read(&alone).unwrap());
+    let image = image::open(dir.path().join("motion_05.exr"))
+        .unwrap()
+        .to_rgba32f();
+    let moving = image
+        .pixels()
+        .filter(|p| p.0[0].hypot(p.0[1]) > 0.05)
+        .count();
+    assert!(moving > 100, "{moving} pixels move in frame 5");
+    // Refused up front.
+    let png = dir.path().join("m_##.png");
+    let out = run(&[
+        "--frames",
+        "5..6",
+        "-o",
+        shot.to_str().unwrap(),
+        "--motion",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("only an EXR keeps"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = run(&[
+        "--frames",
+        "5..6",
+        "-o",
+        shot.to_str().unwrap(),
+        "--motion",
+        dir.path().join("nopattern.exr").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--motion"));
+}
