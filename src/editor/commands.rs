@@ -301,7 +301,13 @@ impl EditorApp {
                 library: &self.session.project.groups,
             },
         );
-        match self.doc.try_edit(gesture, |g| f(g, kinds)) {
+        let result = self.doc.try_edit(gesture, |g| f(g, kinds));
+        self.edited(result)
+    }
+
+    /// What an edit came to: done (a render follows) or refused (the status line says why).
+    pub(super) fn edited<R>(&mut self, result: Result<R, String>) -> Option<R> {
+        match result {
             Ok(r) => {
                 self.refusal = None;
                 self.changed();
@@ -321,17 +327,8 @@ impl EditorApp {
         gesture: Option<&str>,
         f: impl FnOnce(&mut Graph) -> Result<R, String>,
     ) -> Option<R> {
-        match self.doc.try_edit_root(gesture, f) {
-            Ok(r) => {
-                self.refusal = None;
-                self.changed();
-                Some(r)
-            }
-            Err(why) => {
-                self.refuse(why);
-                None
-            }
-        }
+        let result = self.doc.try_edit_root(gesture, f);
+        self.edited(result)
     }
 
     /// An undoable edit of node positions only: nothing the renderer sees changes.
@@ -529,33 +526,6 @@ impl EditorApp {
         self.apply(None, |g, _| {
             Ok(edit::add_frame(g, &format!("frame {n}"), nodes, at))
         });
-    }
-
-    pub fn copy(&mut self, ids: &[String]) -> Option<String> {
-        if ids.is_empty() {
-            return None;
-        }
-        let text = edit::copy_with_groups(self.doc.graph(), &self.doc.root().groups, ids);
-        self.clipboard = Some(text.clone());
-        Some(text)
-    }
-
-    /// Pastes clipboard text (from this or another window) 40 points down and right.
-    pub fn paste(&mut self, text: &str) -> Vec<String> {
-        let pasted = self.doc.try_edit_with_groups(None, |g, groups| {
-            edit::paste_with_groups(g, groups, text, (40.0, 40.0)).map_err(String::from)
-        });
-        match pasted {
-            Ok(ids) => {
-                self.refusal = None;
-                self.changed();
-                ids
-            }
-            Err(why) => {
-                self.refuse(why);
-                Vec::new()
-            }
-        }
     }
 
     /// Applies what the canvas reports (tests drive the editor through this too).

@@ -35,27 +35,18 @@ impl EditorApp {
         let result = self.doc.try_edit_with_groups(None, |g, groups| {
             regroup::make_group(g, groups, library, ids, "group").map_err(String::from)
         });
-        match result {
-            Ok(grouped) => {
-                self.log(
-                    LogLevel::Info,
-                    format!(
-                        "grouped {} node(s) into `{}` (node `{}`); Tab enters it",
-                        ids.len(),
-                        grouped.group,
-                        grouped.node
-                    ),
-                );
-                self.refusal = None;
-                self.focus = Some(grouped.node.clone());
-                self.changed();
-                Some(grouped)
-            }
-            Err(why) => {
-                self.refuse(why);
-                None
-            }
-        }
+        let grouped = self.edited(result)?;
+        self.log(
+            LogLevel::Info,
+            format!(
+                "grouped {} node(s) into `{}` (node `{}`); Tab enters it",
+                ids.len(),
+                grouped.group,
+                grouped.node
+            ),
+        );
+        self.focus = Some(grouped.node.clone());
+        Some(grouped)
     }
 
     /// Replaces the group nodes among `ids` by their nodes. At the top of the graph an inline
@@ -88,16 +79,20 @@ impl EditorApp {
             }
             Ok::<_, String>(new)
         });
-        match result {
-            Ok(new) => {
-                self.refusal = None;
-                self.changed();
-                Some(new)
-            }
-            Err(why) => {
-                self.refuse(why);
-                None
-            }
+        self.edited(result)
+    }
+
+    /// The group node of a selection of one, if it is one (what Tab and Enter group enter).
+    pub(super) fn selected_group_node(&self, selected: &[String]) -> Option<String> {
+        match selected {
+            [one] => self
+                .doc
+                .graph()
+                .nodes
+                .get(one)
+                .filter(|n| group_name(&n.kind).is_some())
+                .map(|_| one.clone()),
+            _ => None,
         }
     }
 

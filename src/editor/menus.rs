@@ -160,17 +160,7 @@ impl EditorApp {
         {
             actions.push(Action::Ungroup(selected.clone()));
         }
-        let group_node = match selected.as_slice() {
-            [one] => self
-                .doc
-                .graph()
-                .nodes
-                .get(one)
-                .filter(|n| crate::graph::group::group_name(&n.kind).is_some())
-                .map(|_| one.clone()),
-            _ => None,
-        };
-        if let Some(id) = group_node
+        if let Some(id) = self.selected_group_node(&selected)
             && ui
                 .button("Enter group")
                 .on_hover_text("Tab: show the group's nodes (Tab again leaves)")
