@@ -112,7 +112,8 @@ pub fn add_node<'k>(
             kind: kind.to_string(),
         });
     }
-    let id = unique_id(graph, kind);
+    // A group node is named after its group (`stroke_flow`, not `group_stroke_flow`).
+    let id = unique_id(graph, super::group::group_name(kind).unwrap_or(kind));
     let mut node = Node::new(kind);
     node.pos = pos;
     graph.nodes.insert(id.clone(), node);

@@ -466,6 +466,11 @@ fn a_group_node_presents_typed_sockets_and_parameters() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("takes Color"), "{e}");
+    // A new group node is named after its group.
+    let id = graph::edit::add_node(&mut g, kinds, "group:stroke_flow", (0.0, 0.0)).unwrap();
+    assert_eq!(id, "stroke_flow_2");
+    let missing = graph::edit::add_node(&mut g, kinds, "group:nowhere", (0.0, 0.0));
+    assert!(missing.is_err());
     let _ = GroupLibrary::default();
 }
 
