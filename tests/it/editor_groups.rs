@@ -108,6 +108,10 @@ fn group_enter_leave_and_ungroup_from_the_keyboard_with_undo() {
     );
     h.get_by_label("group group");
     h.get_by_label("watercolor");
+    // One more render with nothing changed: every pass shows as kept by the pass cache, as it
+    // would after any further frame (whether one came before depends on timing).
+    h.state_mut().render();
+    h.run_steps(2);
     crate::editor::snapshot(&mut h, "editor_inside_a_group");
     assert!(
         h.state().thumbnail_image("darken").is_some(),
